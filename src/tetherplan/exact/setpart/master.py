@@ -85,7 +85,10 @@ class Master:
         self.durations: list[float] = []
         self.active: list[bool] = []
         self._index: set[tuple[int, tuple[int, ...]]] = set()
+        self._flat_col: list[int] = []  # (column, target) incidence, flattened, for restrict()
+        self._flat_target: list[int] = []
         self.limit = inf
+        self.allow: NDArray[np.bool_] | None = None
 
     def __len__(self) -> int:
         return len(self.routes)
@@ -103,7 +106,9 @@ class Master:
         targets, visits = np.unique(np.asarray(route, dtype=np.int32), return_counts=True)
         rows = np.append(targets, np.int32(self.n + k)).astype(np.int32)
         values = np.append((visits if per_visit else np.minimum(visits, 1)).astype(float), 1.0)
-        on = duration <= self.limit
+        on = duration <= self.limit and (self.allow is None or bool(self.allow[k, targets].all()))
+        self._flat_col.extend([len(self.routes)] * len(targets))
+        self._flat_target.extend(targets.tolist())
         self.h.addCol(0.0, 0.0, highspy.kHighsInf if on else 0.0, len(rows), rows, values)
         self.vehicle.append(k)
         self.routes.append(route)
@@ -111,10 +116,17 @@ class Master:
         self.active.append(on)
         return True
 
-    def restrict(self, limit: float) -> None:
-        """Allow exactly the columns of duration ``<= limit``."""
+    def restrict(self, limit: float, allow: NDArray[np.bool_] | None = None) -> None:
+        """Allow exactly the columns of duration ``<= limit`` (and, with ``allow``, whose targets
+        vehicle ``k`` may serve: ``allow[k, i]``; a branch-and-price node's assignment rules)."""
         self.limit = limit
+        self.allow = allow
         want = np.asarray(self.durations) <= limit
+        if allow is not None and self.routes:
+            cols = np.asarray(self._flat_col, dtype=np.int64)
+            vehicles = np.asarray(self.vehicle, dtype=np.int64)[cols]
+            banned = ~allow[vehicles, np.asarray(self._flat_target, dtype=np.int64)]
+            want &= np.bincount(cols, weights=banned, minlength=len(self.routes)) == 0
         change = np.flatnonzero(want != np.asarray(self.active, dtype=bool))
         if change.size:
             upper = np.where(want[change], highspy.kHighsInf, 0.0)

@@ -17,11 +17,12 @@ import time
 from collections.abc import Callable, Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ...errors import TetherplanError
 from ...instance import Instance
 from .certificate import Certificate, certificate_margin, required_margin, vehicle_bounds
-from .master import Master
+from .master import Master, MasterSolution
 from .pricing import DEFAULT_NG_SIZE, Priced, VehiclePricer, feasible_limit
 from .result import SetPartBound, Trial
 from .start import heuristic_plan, round_trip, seed_routes
@@ -33,7 +34,7 @@ HEURISTIC_ROUTES = 10  # routes per vehicle and call of the heuristic pricing
 HEURISTIC_LABELS = 300_000  # labels per heuristic call (its routes are real; it proves nothing)
 
 
-class _Search:
+class ColumnSearch:
     """State shared by the trials: pricers, master, counters, deadline."""
 
     def __init__(
@@ -46,6 +47,7 @@ class _Search:
         self.deadline = deadline
         self.log = log
         self.iterations = 0
+        self.last: MasterSolution | None = None  # the last master solution of the last trial
         for k in range(instance.m):
             for i in range(instance.n):
                 self.add(k, (i,))
@@ -87,16 +89,23 @@ class _Search:
     def pricing_calls(self) -> int:
         return sum(p.calls for p in self.pricers)
 
-    def trial(self, t: float) -> tuple[Trial, Certificate | None]:
-        """Column generation at ``T = t`` until a proof, LP feasibility, the label cap or the deadline."""
+    def trial(self, t: float, allow: NDArray[np.bool_] | None = None) -> tuple[Trial, Certificate | None]:
+        """Column generation at ``T = t`` until a proof, LP feasibility, the label cap or the deadline.
+
+        ``allow[k, i]`` (a branch-and-price node's rules) says whether vehicle ``k`` may serve
+        target ``i``: its pricing sees prize 0 at the others (the labeling never visits a target
+        without prize), so its bound covers exactly its allowed routes and a proof is one for the
+        node.  The certificate returned is the root's kind only when ``allow`` is None.
+        """
         m = self.instance.m
-        self.master.restrict(feasible_limit(t))
+        self.master.restrict(feasible_limit(t), allow)
         phase1 = float("nan")
         count = 0
         while True:
             if time.perf_counter() > self.deadline:
                 return Trial(t, "time_limit", phase1, count), None
             sol = self.master.solve()
+            self.last = sol
             count += 1
             self.iterations += 1
             phase1 = sol.objective
@@ -104,10 +113,11 @@ class _Search:
                 return Trial(t, "feasible", phase1, count), None
             pi = np.clip(sol.pi, 0.0, 1.0)
             mu = np.minimum(sol.mu, 0.0)
+            prizes = [pi if allow is None else np.where(allow[k], pi, 0.0) for k in range(m)]
             added = 0
             for k, pricer in enumerate(self.pricers):
                 res = pricer.price(
-                    pi, t, -mu[k] + 1e-7, loose=True, max_routes=HEURISTIC_ROUTES, label_cap=HEURISTIC_LABELS
+                    prizes[k], t, -mu[k] + 1e-7, loose=True, max_routes=HEURISTIC_ROUTES, label_cap=HEURISTIC_LABELS
                 )
                 added += self.add_priced(k, res, mu[k])
             if added:
@@ -115,10 +125,15 @@ class _Search:
             if time.perf_counter() > self.deadline:
                 return Trial(t, "time_limit", phase1, count), None
             thresholds = [-mu[k] + phase1 / (2 * m) for k in range(m)]
-            priced = vehicle_bounds(self.pricers, pi, t, thresholds)
+            if allow is None:
+                priced = vehicle_bounds(self.pricers, pi, t, thresholds)
+            else:  # each vehicle priced on its allowed targets only
+                priced = [p.price(prizes[k], t, thresholds[k]) for k, p in enumerate(self.pricers)]
             ubs = [res.ub for res in priced]
             margin = certificate_margin(pi, ubs)
             if margin > required_margin(pi):
+                if allow is not None:  # a node's proof: its bounds hold for the node's routes only
+                    return Trial(t, "infeasible", phase1, count), None
                 sets = tuple(p.neighbourhoods() for p in self.pricers)
                 cert = Certificate(t, tuple(float(x) for x in pi), tuple(ubs), margin, sets)
                 return Trial(t, "infeasible", phase1, count), cert
@@ -154,6 +169,54 @@ def _next_trial(lo: float, hi: float, points: Sequence[tuple[float, float]], n: 
     if bisect or not np.isfinite(guess):
         return mid
     return float(min(max(guess, lo + 0.02 * width), hi - 0.02 * width))
+
+
+def lp_search(
+    search: ColumnSearch, lo: float, hi: float, *, tol: float, start: float
+) -> tuple[float, float, Certificate | None, str, list[Trial]]:
+    """The search over ``T`` in ``[lo, hi]`` (``hi`` a feasible makespan): trials until the interval is
+    below ``tol``, ``lo`` reaches ``hi`` or the deadline.  Returns ``lo`` (proven, or the start),
+    ``hi``, the last certificate, the status and the trials."""
+    instance, log, deadline = search.instance, search.log, search.deadline
+    upper_start = hi
+    trials: list[Trial] = []
+    cert: Certificate | None = None
+    points: list[tuple[float, float]] = []
+    status = "time_limit"
+    bisect = False
+    while True:
+        if lo >= upper_start * (1.0 - tol):
+            status = "optimal"
+            break
+        if hi - lo <= tol * hi:
+            status = "converged"
+            break
+        if time.perf_counter() > deadline:
+            break
+        t = _next_trial(lo, hi, points, instance.n, bisect)
+        trial, proof = search.trial(t)
+        trials.append(trial)
+        log(
+            "setpart %s: T=%.6g %s phase1=%.3g iters=%d columns=%d [%.6g, %.6g] %.1fs",
+            instance.name,
+            t,
+            trial.outcome,
+            trial.phase1,
+            trial.iterations,
+            len(search.master),
+            lo,
+            hi,
+            time.perf_counter() - start,
+        )
+        if trial.outcome == "time_limit":
+            break
+        bisect = proof is None and not bisect
+        if proof is not None:
+            lo, cert = t, proof
+            points.append((t, trial.phase1))
+        else:
+            hi = t
+    return lo, hi, cert, status, trials
 
 
 def setpart_bound(
@@ -216,46 +279,10 @@ def setpart_bound(
     if not np.isfinite(hi) or hi < lo - 1e-9 * max(1.0, abs(lo)):
         raise TetherplanError(f"setpart_bound: upper {hi} is below the lower bound {lo} (or not finite)")
     lower_start, upper_start = lo, hi
-    search = _Search(instance, ng_size, deadline, log, dssr)
+    search = ColumnSearch(instance, ng_size, deadline, log, dssr)
     for k, route in seed_routes([list(r) for r in routes or []], instance.m):
         search.add(k, route)
-    trials: list[Trial] = []
-    cert: Certificate | None = None
-    points: list[tuple[float, float]] = []
-    status = "time_limit"
-    bisect = False
-    while True:
-        if lo >= upper_start * (1.0 - tol):
-            status = "optimal"
-            break
-        if hi - lo <= tol * hi:
-            status = "converged"
-            break
-        if time.perf_counter() > deadline:
-            break
-        t = _next_trial(lo, hi, points, instance.n, bisect)
-        trial, proof = search.trial(t)
-        trials.append(trial)
-        log(
-            "setpart %s: T=%.6g %s phase1=%.3g iters=%d columns=%d [%.6g, %.6g] %.1fs",
-            instance.name,
-            t,
-            trial.outcome,
-            trial.phase1,
-            trial.iterations,
-            len(search.master),
-            lo,
-            hi,
-            time.perf_counter() - start,
-        )
-        if trial.outcome == "time_limit":
-            break
-        bisect = proof is None and not bisect
-        if proof is not None:
-            lo, cert = t, proof
-            points.append((t, trial.phase1))
-        else:
-            hi = t
+    lo, hi, cert, status, trials = lp_search(search, lo, hi, tol=tol, start=start)
     return SetPartBound(
         value=lo,
         status=status,
