@@ -103,15 +103,15 @@ def _branch_pair(y: NDArray[np.float64], node: _Node, failing: list[int]) -> tup
     open_pairs = node.allow & free[None, :]
     frac = np.where(open_pairs & (y > SHARE_EPS) & (y < 1.0 - SHARE_EPS), np.abs(y - 0.5), np.inf)
     if np.isfinite(frac).any():
-        k, i = np.unravel_index(int(np.argmin(frac)), frac.shape)
-        return int(k), int(i)
+        a, b = np.unravel_index(int(np.argmin(frac)), frac.shape)
+        return int(a), int(b)
     for k in failing:
         cand = np.flatnonzero(open_pairs[k] & (y[k] > SHARE_EPS))
         if cand.size:
             return k, int(cand[0])
     score = np.where(open_pairs, y, -1.0)
-    k, i = np.unravel_index(int(np.argmax(score)), score.shape)
-    return int(k), int(i)
+    a, b = np.unravel_index(int(np.argmax(score)), score.shape)
+    return int(a), int(b)
 
 
 def _leaf(instance: Instance, fixed: NDArray[np.int64], limit: float) -> list[list[int]] | None:
