@@ -111,9 +111,11 @@ def test_leaf_milp_path_equals_held_karp(monkeypatch: pytest.MonkeyPatch) -> Non
 
     inst = _hetero(7, 2, 11)
     targets = [0, 2, 3, 5, 6]
-    route_hk, dur_hk = leaf.shortest_route(inst, 1, targets)
+    hk = leaf.shortest_route(inst, 1, targets)
     monkeypatch.setattr(leaf, "HELD_KARP_MAX", 2)
-    route_milp, dur_milp = leaf.shortest_route(inst, 1, targets)
+    milp = leaf.shortest_route(inst, 1, targets)
+    assert hk is not None and milp is not None
+    (route_hk, dur_hk), (route_milp, dur_milp) = hk, milp
     assert sorted(route_milp) == sorted(route_hk) == targets
     assert dur_milp == pytest.approx(dur_hk, rel=1e-9)
 

@@ -19,9 +19,12 @@ from ...tours import held_karp
 HELD_KARP_MAX = 15  # 2^15 subsets: about 0.03 s; 16 takes about 0.3 s
 
 
-def shortest_route(instance: Instance, k: int, targets: Sequence[int]) -> tuple[list[int], float]:
+def shortest_route(
+    instance: Instance, k: int, targets: Sequence[int], time_limit: float | None = None
+) -> tuple[list[int], float] | None:
     """The shortest route of vehicle ``k`` from its depot through ``targets`` and its duration
-    (travel at its speed plus service)."""
+    (travel at its speed plus service); None when the MILP (beyond Held-Karp's size) did not
+    prove it within ``time_limit`` seconds."""
     targets = sorted(int(i) for i in targets)
     if not targets:
         return [], 0.0
@@ -39,8 +42,8 @@ def shortest_route(instance: Instance, k: int, targets: Sequence[int]) -> tuple[
         service_time=np.asarray(instance.service_time)[targets],
         name=f"{instance.name}-vehicle{k}",
     )
-    res = solve_mdtsp(sub, MdtspParams(time_limit=None, gap=0.0))
+    res = solve_mdtsp(sub, MdtspParams(time_limit=time_limit, gap=0.0))
     if res.routes is None or not res.optimal:
-        raise RuntimeError(f"single-vehicle MILP did not finish ({res.status})")  # no limit: not expected
+        return None
     order = [targets[i] for i in res.routes[0]]
     return order, instance.tour_time(k, order)

@@ -45,7 +45,7 @@ def dedupe(instance: Instance, routes: Sequence[Sequence[int]]) -> list[list[int
 
 
 def integral_routes(
-    instance: Instance, sol: MasterSolution, y: NDArray[np.float64], limit: float
+    instance: Instance, sol: MasterSolution, y: NDArray[np.float64], limit: float, deadline: float
 ) -> tuple[list[list[int]] | None, list[int]]:
     """A plan within ``limit`` when ``y`` gives every target to exactly one vehicle.
 
@@ -58,12 +58,13 @@ def integral_routes(
     failing: list[int] = []
     for k in range(instance.m):
         targets = set(np.flatnonzero(whole[k]).tolist())
-        fits = [
-            list(r) for kk, r, _ in sol.support if kk == k and len(set(r)) == len(r) and set(r) == targets
-        ]
+        fits = [list(r) for kk, r, _ in sol.support if kk == k and len(set(r)) == len(r) and set(r) == targets]
         best = min(fits, key=lambda r: instance.tour_time(k, r)) if fits else None
         if best is None or instance.tour_time(k, best) > limit:
-            best, _ = shortest_route(instance, k, sorted(targets))
+            found = shortest_route(instance, k, sorted(targets), remaining(deadline))
+            if found is None:  # out of time: no verdict on this vehicle
+                return None, []
+            best = found[0]
         routes.append(best)
         if instance.tour_time(k, best) > limit:
             failing.append(k)

@@ -23,7 +23,7 @@ from ...instance import Instance
 from ..setpart.pricing import feasible_limit
 from ..setpart.search import ColumnSearch
 from .leaf import shortest_route
-from .rounding import SHARE_EPS, integral_routes, shares
+from .rounding import SHARE_EPS, integral_routes, remaining, shares
 
 logger = logging.getLogger(__name__)
 
@@ -43,17 +43,39 @@ class _Node:
     allow: NDArray[np.bool_]  # allow[k, i]
     fixed: NDArray[np.int64]  # fixed[i] = k, or -1
 
-    def child(self, k: int, i: int, serve: bool) -> _Node:
+    def child(self, k: int, i: int, serve: bool, twins: list[int]) -> _Node:
+        """The child "``i`` served by ``k``" (``serve``) or "not by ``k``".  ``twins`` are the vehicles
+        interchangeable with ``k`` here (``k`` among them, see :func:`_twins`): "by one of them" is
+        "by the first" up to renaming them, and "not by ``k``" becomes "by none of them"."""
         allow, fixed = self.allow.copy(), self.fixed.copy()
         if serve:
+            k = twins[0]
             allow[:, i] = False
             allow[k, i] = True
             fixed[i] = k
         else:
-            allow[k, i] = False
+            allow[twins, i] = False
             if allow[:, i].sum() == 1:  # one vehicle left: fixed
                 fixed[i] = int(np.flatnonzero(allow[:, i])[0])
         return _Node(allow, fixed)
+
+
+def _twins(instance: Instance, node: _Node, k: int) -> list[int]:
+    """Vehicles interchangeable with ``k`` at ``node``, ``k`` included, in index order: same depot and
+    speed, no target fixed to them, the same rules.  Swapping the routes of two of them maps the
+    node's plans onto themselves, so branching may treat them as one (symmetry breaking)."""
+    used = set(node.fixed[node.fixed >= 0].tolist())
+    if k in used:
+        return [k]
+    same = [
+        e
+        for e in range(instance.m)
+        if e not in used
+        and np.array_equal(instance.depots[e], instance.depots[k])
+        and instance.speed[e] == instance.speed[k]
+        and np.array_equal(node.allow[e], node.allow[k])
+    ]
+    return same
 
 
 def decide(search: ColumnSearch, t: float, node_limit: int | None = None) -> Decision:
@@ -69,9 +91,11 @@ def decide(search: ColumnSearch, t: float, node_limit: int | None = None) -> Dec
         node = stack.pop()
         nodes += 1
         if np.all(node.fixed >= 0):
-            routes = _leaf(instance, node.fixed, limit)
-            if routes is not None:
-                return Decision("feasible", routes, nodes)
+            verdict = _leaf(instance, node.fixed, limit, search.deadline)
+            if verdict == "time_limit":
+                return Decision("time_limit", None, nodes)
+            if isinstance(verdict, list):
+                return Decision("feasible", verdict, nodes)
             continue
         root = nodes == 1
         trial, _ = search.trial(t, None if root else node.allow)
@@ -84,14 +108,15 @@ def decide(search: ColumnSearch, t: float, node_limit: int | None = None) -> Dec
         y = shares(sol, n, m)
         failing: list[int] = []
         if trial.outcome == "feasible":
-            routes, failing = integral_routes(instance, sol, y, limit)
+            routes, failing = integral_routes(instance, sol, y, limit, search.deadline)
             if routes is not None:
                 return Decision("feasible", routes, nodes)
             if any(np.all(node.fixed[y[k] >= 1.0 - SHARE_EPS] == k) for k in failing):
                 continue  # a vehicle's fixed targets alone do not fit: no plan at this node
         k, i = _branch_pair(y, node, failing)
         serve_first = y[k, i] >= 0.5
-        kids = [node.child(k, i, serve=False), node.child(k, i, serve=True)]
+        twins = _twins(instance, node, k)
+        kids = [node.child(k, i, False, twins), node.child(k, i, True, twins)]
         stack.extend(kids if serve_first else kids[::-1])  # the last pushed is explored first
     return Decision("infeasible", None, nodes)
 
@@ -114,12 +139,15 @@ def _branch_pair(y: NDArray[np.float64], node: _Node, failing: list[int]) -> tup
     return int(a), int(b)
 
 
-def _leaf(instance: Instance, fixed: NDArray[np.int64], limit: float) -> list[list[int]] | None:
-    """Every target fixed: the plan of shortest routes, if each fits ``limit``."""
+def _leaf(instance: Instance, fixed: NDArray[np.int64], limit: float, deadline: float) -> list[list[int]] | str:
+    """Every target fixed: the plan of shortest routes if each fits ``limit``, else ``"infeasible"``
+    (or ``"time_limit"`` when a shortest route was not proven in time)."""
     routes = []
     for k in range(instance.m):
-        route, duration = shortest_route(instance, k, np.flatnonzero(fixed == k).tolist())
-        if duration > limit:
-            return None
-        routes.append(route)
+        found = shortest_route(instance, k, np.flatnonzero(fixed == k).tolist(), remaining(deadline))
+        if found is None:
+            return "time_limit"
+        if found[1] > limit:
+            return "infeasible"
+        routes.append(found[0])
     return routes
