@@ -7,7 +7,8 @@ makespan, proven bound, gap, seconds.  Plans are checked (``check_plan``, tether
     python benchmarks/exact_bench.py --sizes 12 20 30 --vehicles 3 --seeds 5 \\
         --bp-time 600 --peer-time 60 --out results/exact/mdtsp_engines.csv
 
-Rows already in ``--out`` (same instance and engine) are kept and not rerun, so a stopped run resumes.
+Rows already in ``--out`` (same instance and engine) are kept and not rerun, so a stopped run resumes;
+``--summary`` prints the medians of ``--out`` as a markdown table.
 """
 
 from __future__ import annotations
@@ -53,6 +54,26 @@ def _done(path: Path) -> list[dict[str, Any]]:
         return list(csv.DictReader(line for line in fh if not line.startswith("#")))
 
 
+def summary(path: Path) -> str:
+    """A markdown table per (n, m, engine): runs, proven optimal, median seconds, median and worst gap."""
+    import statistics
+
+    rows = _done(path)
+    groups: dict[tuple[int, int, str], list[dict[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault((int(r["n"]), int(r["m"]), r["engine"]), []).append(r)
+    out = ["| n | m | engine | runs | proven | median s | median gap % | worst gap % |", "|---" * 8 + "|"]
+    for (n, m, engine), rs in sorted(groups.items()):
+        secs = [float(r["seconds"]) for r in rs]
+        gaps = [100 * float(r["gap"]) for r in rs]
+        proven = sum(r["status"] == "optimal" for r in rs)
+        out.append(
+            f"| {n} | {m} | {engine} | {len(rs)} | {proven} | {statistics.median(secs):.1f} | "
+            f"{statistics.median(gaps):.2f} | {max(gaps):.2f} |"
+        )
+    return "\n".join(out)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[12, 20, 30])
@@ -63,7 +84,11 @@ def main() -> None:
     ap.add_argument("--peer-time", type=float, default=60.0, help="time limit of CP-SAT and the MILP")
     ap.add_argument("--cpsat-threads", type=int, default=2, help="CP-SAT workers (the machine's cores)")
     ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--summary", action="store_true", help="only print the table of --out and exit")
     args = ap.parse_args()
+    if args.summary:
+        print(summary(args.out))
+        return
     logging.basicConfig(level=logging.WARNING)
     old = _done(args.out)
     keys = {(r["n"], r["m"], r["seed"], r["engine"]) for r in old}

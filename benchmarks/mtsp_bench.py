@@ -3,7 +3,8 @@
 For each TSPLIB instance (node 1 = the depot of all ``m`` vehicles, unrounded Euclidean
 distances) and each ``m``:
 
-* ``split``: one TSP tour through all targets (``tetherplan.heuristic.routing.route``),
+* ``split``: one TSP tour through all targets (``tetherplan.heuristic.routing.route``; above
+  300 targets one 2-opt + Or-opt descent from the nearest-neighbour tour, see ``start_tour``),
   cut into ``m`` consecutive pieces by an exact min-max split (dynamic programme), each
   piece flown from and back to the depot;
 * ``improve``: :func:`tetherplan.heuristic.search.ils.improve_routes` seeded with ``split``,
@@ -11,18 +12,32 @@ distances) and each ``m``:
 * ``ortools``: the cold-start OR-Tools baseline (:func:`ortools_plan`) with the same time.
 
 Every plan is checked with ``check_plan(tethers=False)``; ``round_trip_bound`` (a valid
-lower bound, :func:`tetherplan.bounds.round_trip_bound`) gives a certified gap.  Published best-known values
-are not included: see the report of this benchmark for why.
+lower bound, :func:`tetherplan.bounds.round_trip_bound`) gives a certified gap.
+
+Best-known values: ``--reevaluate-tours DIR`` reads the LKH-3 min-max mTSP tours in ``DIR``
+(files ``<set>__<instance>.<m>.<value>_<total>.tour``, LKH's depot copies numbered above the
+last node), re-evaluates each as a plan of our variant (node 1 the shared depot, unrounded
+Euclidean distances, the return included; checked like every other plan) and writes the best
+per (instance, m) to ``--best-known``; a benchmark run joins that file and reports
+``improve / best_known``.  LKH-3's own values are for TSPLIB-rounded (``MINMAX``) or
+scaled-by-1000 (``MINMAX_EXACT``) distances, so the re-evaluated tour, a valid plan of our
+variant, is the best-known value here.
 
 Usage::
 
     python benchmarks/mtsp_bench.py --seconds 10 --out results/mtsp_bench.csv
+    python benchmarks/mtsp_bench.py --reevaluate-tours instances/tsplib/lkh3_minmax_tours \
+        --best-known results/mtsp/best_known.csv
+    python benchmarks/mtsp_bench.py --instances kroA200 lin318 pr439 rat783 pr1002 --vehicles 5 10 \
+        --seconds 60 --no-ortools --best-known results/mtsp/best_known.csv --out results/mtsp/scale60.csv
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -31,13 +46,15 @@ from common import csv_writer
 from tetherplan.bounds import round_trip_bound
 from tetherplan.check import check_plan
 from tetherplan.heuristic.ortools import ortools_plan
-from tetherplan.heuristic.routing import route
+from tetherplan.heuristic.routing import local_search, route
 from tetherplan.heuristic.search.ils import ImproveParams, improve_routes
 from tetherplan.instance import Instance
 from tetherplan.plan import Plan
+from tetherplan.tours import nearest_neighbour, two_opt
 from tetherplan.tsplib import read_tsplib
 
 TSPLIB = Path(__file__).resolve().parents[1] / "instances" / "tsplib"
+LARGE = 300  # targets above which the start tour is one descent instead of route's ILS
 
 
 def min_max_split(cost: np.ndarray, depot: int, tour: list[int], m: int) -> list[list[int]]:
@@ -70,12 +87,66 @@ def min_max_split(cost: np.ndarray, depot: int, tour: list[int], m: int) -> list
     return pieces[::-1]
 
 
-def check(instance: Instance, routes, method: str) -> Plan:
+def start_tour(cost: np.ndarray, depot: int, seed: int) -> list[int]:
+    """The TSP tour through all targets: ``route`` (ILS) up to ``LARGE`` targets, above it one descent.
+
+    Above ``LARGE`` the ILS of ``route`` takes minutes; 2-opt then 2-opt + Or-opt from the
+    nearest-neighbour tour takes seconds, and the min-max search does the rest.
+    """
+    nodes = [i for i in range(len(cost)) if i != depot]
+    if len(nodes) <= LARGE:
+        return route(cost, depot, nodes, seed=seed)
+    return local_search(cost, depot, two_opt(cost, depot, nearest_neighbour(cost, depot, nodes)))
+
+
+def check(instance: Instance, routes: Sequence[Sequence[int]], method: str) -> Plan:
     plan = Plan.from_routes(instance, [list(r) for r in routes], method=method)
     result = check_plan(instance, plan, tethers=False)
     if not result.ok:
         raise SystemExit(f"{method} plan fails the checker: {result.violation}")
     return plan
+
+
+def lkh_routes(path: Path, n_nodes: int) -> list[list[int]]:
+    """Routes (target indices) of an LKH-3 mTSP tour: node 1 and the copies above ``n_nodes`` are the depot."""
+    lines = path.read_text().split("TOUR_SECTION")[1].split()
+    routes: list[list[int]] = [[]]
+    for tok in lines:
+        node = int(tok)
+        if node == -1:
+            break
+        if node == 1 or node > n_nodes:
+            routes.append([])
+        else:
+            routes[-1].append(node - 2)  # node 2 is target 0
+    routes[0] = routes.pop() + routes[0]  # the tour is a cycle: its tail joins its head
+    return [r for r in routes if r]
+
+
+def reevaluate(folder: Path, out: Path) -> None:
+    """Best re-evaluated LKH-3 tour per (instance, m) of ``folder``, written to ``out``."""
+    best: dict[tuple[str, int], dict] = {}
+    for path in sorted(folder.glob("*.tour")):
+        kind, _, rest = path.name.partition("__")
+        name, m, value = rest.split(".")[:3]
+        inst = read_tsplib(TSPLIB / f"{name}.tsp", int(m))
+        routes = lkh_routes(path, inst.n + 1)
+        routes += [[] for _ in range(inst.m - len(routes))]
+        plan = check(inst, routes, "lkh3")
+        key = (name, int(m))
+        if key not in best or plan.makespan < best[key]["best_known"]:
+            best[key] = {
+                "instance": name,
+                "m": int(m),
+                "best_known": plan.makespan,
+                "lkh3_value": value.split("_")[0],
+                "lkh3_distances": "TSPLIB-rounded" if kind == "MINMAX" else "scaled by 1000",
+                "tour_file": f"{folder.name}/{path.name}",
+            }
+    with csv_writer(out, list(next(iter(best.values())))) as writer:
+        writer.writerows(best.values())
+    for row in best.values():
+        print(row, flush=True)
 
 
 def main() -> None:
@@ -87,7 +158,17 @@ def main() -> None:
     ap.add_argument("--engine", default="local")
     ap.add_argument("--no-ortools", action="store_true")
     ap.add_argument("--out", type=Path, default=Path("results/mtsp_bench.csv"))
+    ap.add_argument("--reevaluate-tours", type=Path, help="folder of LKH-3 tours: write --best-known and stop")
+    ap.add_argument("--best-known", type=Path, help="CSV of best-known values (written by --reevaluate-tours)")
     args = ap.parse_args()
+    if args.reevaluate_tours is not None:
+        reevaluate(args.reevaluate_tours, args.best_known or Path("results/mtsp/best_known.csv"))
+        return
+    known: dict[tuple[str, int], float] = {}
+    if args.best_known is not None:
+        with args.best_known.open() as fh:
+            for rec in csv.DictReader(line for line in fh if not line.startswith("#")):
+                known[(rec["instance"], int(rec["m"]))] = float(rec["best_known"])
     rows = []
     for name in args.instances:
         for m in args.vehicles:
@@ -95,7 +176,7 @@ def main() -> None:
             n = inst.n
             cost = inst.cost_matrix(0)
             start = time.perf_counter()
-            tour = route(cost, n, list(range(n)), seed=args.seed)
+            tour = start_tour(cost, n, args.seed)
             split = min_max_split(cost, n, tour, m)
             split_s = time.perf_counter() - start
             p_split = check(inst, split, "split")
@@ -111,6 +192,8 @@ def main() -> None:
                 "improve": p_imp.makespan,
                 "improve_s": split_s + res.seconds,
                 "improve_rounds": res.rounds,
+                "best_known": known.get((name, m), ""),
+                "improve_over_best_known": p_imp.makespan / known[(name, m)] if (name, m) in known else "",
             }
             if not args.no_ortools:
                 start = time.perf_counter()

@@ -61,3 +61,26 @@ def test_export_model_writes_files(tmp_path, capsys):
         assert main(["export-model", str(path), "--model", model, "--out", str(tmp_path / name)]) == 0
         assert (tmp_path / name).stat().st_size > 100
     assert main(["export-model", str(path), "--model", "lp", "--out", str(tmp_path / "c.txt")]) == 2
+
+
+@pytest.mark.parametrize("n, m, seed", [(6, 2, 4), (7, 3, 5)])
+def test_flow_bound_is_counted_and_starts_setpart(n, m, seed):
+    inst = generate_instance(n, m, seed, service_time=0.2)
+    opt = solve_brute(inst).makespan
+    found = lower_bounds(inst, dual=False, flow=True, setpart=True, time_limit=30)
+    flow = found["flow"]
+    assert flow["status"] == "converged"
+    assert found["round_trip"] <= flow["value"] <= opt * (1 + 1e-7)
+    assert found["setpart"]["lower_start"] >= flow["value"]  # the set-partitioning search starts from it
+    assert found["best"] == max(found["round_trip"], flow["value"], found["setpart"]["value"])
+    assert "flow" not in lower_bounds(inst, dual=False)  # off by default: seconds at n = 50
+
+
+def test_bound_command_flow_flag(tmp_path, capsys):
+    path = tmp_path / "i.json"
+    assert main(["generate", "--targets", "5", "--vehicles", "2", "--seed", "2", "--out", str(path)]) == 0
+    capsys.readouterr()
+    assert main(["bound", str(path), "--json", "--no-mdtsp", "--no-setpart", "--flow"]) == 0
+    found = json.loads(capsys.readouterr().out)
+    assert set(found["flow"]) >= {"value", "status", "cuts", "rounds", "runtime_s"}
+    assert found["best"] >= found["flow"]["value"] >= found["round_trip"]

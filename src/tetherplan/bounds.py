@@ -14,6 +14,11 @@ they bound the tethered problem and the relaxed one alike:
   (:mod:`tetherplan.heuristic.primal_dual.certificate`).
 - ``mdtsp``: the exact min-max multi-depot TSP (:mod:`tetherplan.exact.mdtsp.milp`): its
   optimum, or HiGHS's best bound after the time limit.
+- ``flow``: the min-max multi-depot edge LP with generalised subtour cuts
+  (:mod:`tetherplan.exact.flow`, ``models/flow_bound.md``): min-sum/m generalised to speeds and
+  service times, searched over trial makespans together with the round trip; valid at any
+  stopping time.  Off by default: 2.5-18 s at m = 3 (n = 50, 100), the whole time limit
+  at m = 6, 10 (``results/flow_bound.csv``).
 - ``setpart``: the set-partitioning bound (:mod:`tetherplan.exact.setpart`): the largest trial
   makespan ``T`` for which a Farkas certificate proves that no fractional cover of the targets by
   routes of duration ``<= T`` exists (``models/set_partitioning.md``); valid at any stopping time.
@@ -63,6 +68,13 @@ def mdtsp_lower_bound(instance: Instance, *, solver: str = "highs", time_limit: 
     return {"value": float(res.lower_bound), "status": res.status, "incumbent": res.makespan, "gap": res.gap}
 
 
+def flow_lower_bound(instance: Instance, *, time_limit: float | None = 60.0) -> dict[str, Any]:
+    """The flow bound (:func:`tetherplan.exact.flow.flow_bound`); ``value`` is proven whatever the status."""
+    from .exact.flow import flow_bound
+
+    return flow_bound(instance, time_limit=time_limit).to_dict()
+
+
 def setpart_lower_bound(
     instance: Instance, *, lower: float | None = None, time_limit: float | None = 60.0, progress: bool = False
 ) -> dict[str, Any]:
@@ -86,6 +98,7 @@ def lower_bounds(
     lp: bool | None = None,
     dual: bool = True,
     mdtsp: bool = False,
+    flow: bool = False,
     setpart: bool = False,
     time_limit: float | None = 60.0,
     solver: str = "highs",
@@ -97,17 +110,19 @@ def lower_bounds(
     ----------
     lp : bool, optional
         Compute the LP bound; default: when ``n <= 10``.
-    dual, mdtsp, setpart : bool
-        Compute the primal-dual dual bound, the MDTSP MILP bound and the set-partitioning bound.
+    dual, mdtsp, flow, setpart : bool
+        Compute the primal-dual dual bound, the MDTSP MILP bound, the flow bound and the
+        set-partitioning bound (which starts from the best of the others but ``mdtsp``).
     time_limit : float, optional
-        Time limit of the MDTSP solve, of the LP and of the set-partitioning search (each).
+        Time limit of the MDTSP solve, of the LP, of the flow bound and of the set-partitioning
+        search (each).
     progress : bool
         Log the set-partitioning search's trials at INFO level (``tetherplan -v bound``).
 
     Returns
     -------
     dict
-        ``round_trip`` a number; ``lp``, ``dual``, ``mdtsp``, ``setpart`` objects ``{"value", "status", ...}``
+        ``round_trip`` a number; ``lp``, ``dual``, ``mdtsp``, ``flow``, ``setpart`` objects ``{"value", "status", ...}``
         where computed; ``best`` the largest valid value.
     """
     found: dict[str, Any] = {"round_trip": round_trip_bound(instance)}
@@ -119,14 +134,16 @@ def lower_bounds(
         found["dual"] = dual_lower_bound(instance)
     if mdtsp:
         found["mdtsp"] = mdtsp_lower_bound(instance, solver=solver, time_limit=time_limit)
+    if flow:
+        found["flow"] = flow_lower_bound(instance, time_limit=time_limit)
     if setpart:
-        cheap = max([found["round_trip"]] + [found[k]["value"] for k in ("lp", "dual") if _usable(found, k)])
+        cheap = max([found["round_trip"]] + [found[k]["value"] for k in ("lp", "dual", "flow") if _usable(found, k)])
         found["setpart"] = setpart_lower_bound(instance, lower=cheap, time_limit=time_limit, progress=progress)
     found["best"] = max([found["round_trip"]] + [found[k]["value"] for k in BOUNDS if _usable(found, k)])
     return found
 
 
-BOUNDS = ("lp", "dual", "mdtsp", "setpart")  # the bounds besides round_trip, each {"value", "status", ...}
+BOUNDS = ("lp", "dual", "mdtsp", "flow", "setpart")  # the bounds besides round_trip, each {"value", "status", ...}
 
 
 def _usable(found: dict[str, Any], key: str) -> bool:

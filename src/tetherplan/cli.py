@@ -231,6 +231,7 @@ def _cmd_bound(args: argparse.Namespace) -> int:
         instance,
         lp=None if not args.no_lp else False,
         mdtsp=not args.no_mdtsp,
+        flow=args.flow,
         setpart=not args.no_setpart,
         time_limit=args.time_limit,
         solver=args.solver,
@@ -367,7 +368,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--time-limit", type=float, metavar="S", help="time limit of time-limited methods (ortools, exact)")
     p.add_argument("--improve", type=float, metavar="SECONDS", help="improve the relaxed routes by local search first")
     p.add_argument("--time-step", type=float, metavar="D", help="time step of --method exact (s, default 0.25)")
-    p.add_argument("--solver", metavar="NAME", help="Pyomo MILP solver of --method mdtsp (default highs)")
+    p.add_argument(
+        "--solver",
+        metavar="NAME",
+        help="engine of --method mdtsp: bp (branch-and-price, default), cpsat, or a Pyomo MILP solver (highs)",
+    )
     p.add_argument(
         "--conflict-rule",
         choices=CONFLICT_RULES,
@@ -378,7 +383,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bound", help="every valid lower bound on the optimal makespan, and the best")
     _add_instance(p)
     p.add_argument(
-        "--time-limit", type=float, default=60.0, metavar="S", help="time limit of each of the MILP, LP and setpart"
+        "--time-limit", type=float, default=60.0, metavar="S", help="time limit of each of the MILP, LP, flow, setpart"
     )
     p.add_argument(
         "--json", action="store_true", help="one JSON object with round_trip, lp, dual, mdtsp, setpart, best"
@@ -386,6 +391,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-lp", action="store_true", help="skip the LP (1)-(4) (computed by default when n <= 10)")
     p.add_argument("--no-mdtsp", action="store_true", help="skip the MDTSP MILP")
     p.add_argument("--no-setpart", action="store_true", help="skip the set-partitioning bound (column generation)")
+    p.add_argument(
+        "--flow", action="store_true", help="also the flow bound (edge LP with cuts; setpart starts from it)"
+    )
     p.add_argument("--solver", default="highs", metavar="NAME", help="Pyomo LP/MILP solver (default highs)")
     p.set_defaults(func=_cmd_bound)
 

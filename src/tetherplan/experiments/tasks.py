@@ -24,7 +24,7 @@ from .store import one_line
 
 PACKAGES = ("tetherplan", "numpy", "ortools", "highspy", "pyomo")
 # columns bound_<name>; any other bound goes to the `bounds` column only
-BOUND_NAMES = ("round_trip", "dual", "lp", "mdtsp", "setpart")
+BOUND_NAMES = ("round_trip", "dual", "lp", "mdtsp", "flow", "setpart")
 
 _ID_COLUMNS = ["set", "instance", "n", "m", "seed"]
 _ENV_COLUMNS = ["finished_at", "host", "python", *(f"v_{p}" for p in PACKAGES)]

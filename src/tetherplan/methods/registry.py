@@ -75,7 +75,8 @@ METHODS: dict[str, Method] = {
             "mdtsp",
             run.run_mdtsp,
             False,
-            "exact min-max multi-depot TSP, MILP in Pyomo + HiGHS (best incumbent at the time limit)",
+            "exact min-max multi-depot TSP by branch-and-price (--solver bp, default), CP-SAT (cpsat) or a MILP "
+            "(highs or any Pyomo solver); starts from relaxed --improve; best plan and bound at the time limit",
         ),
         Method("mdtsp-cpsat", run.run_mdtsp_cpsat, False, "the same problem with OR-Tools CP-SAT"),
         Method(
@@ -100,9 +101,10 @@ METHODS: dict[str, Method] = {
         ),
         Method(
             "improved",
-            partial(run.run_coordinated, mode="proposed", refine=True),
+            run.run_improved,
             True,
-            "proposed, then shorter waits and relocations that keep the plan tangle-free (beyond the paper)",
+            "proposed, then shorter waits and relocations that keep the plan tangle-free (beyond the paper); "
+            "with --time-limit S an anytime search: tether-free search, resolution, checked tether-aware search",
         ),
     )
 }

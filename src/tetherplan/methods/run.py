@@ -9,11 +9,15 @@ allocation, Algorithms 1-4, with near-optimal tours), as the paper does, so
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 from ..bounds import round_trip_bound
 from ..heuristic.relaxed import relaxed_routes
 from ..instance import Instance
 from ..plan import Plan
+
+if TYPE_CHECKING:
+    from ..exact.mdtsp.result import MdtspResult
 
 
 def run_relaxed(
@@ -68,24 +72,77 @@ def run_coordinated(
     return schedule.to_plan(name, stats)
 
 
+def run_improved(
+    instance: Instance, *, seed: int = 0, time_limit: float | None = None, improve: float | None = None
+) -> Plan:
+    """``improved``: without ``time_limit`` the hybrid plus refinement (as before, the same plan);
+    with it, the anytime search of :mod:`tetherplan.heuristic.search.anytime` on that budget."""
+    if time_limit is None:
+        return run_coordinated(instance, "proposed", seed=seed, improve=improve, refine=True)
+    from ..errors import TetherplanError
+    from ..heuristic.search.anytime import AnytimeParams, anytime_search
+
+    if improve is not None:
+        raise TetherplanError("improved --time-limit sets the tether-free search time itself; drop --improve")
+    res = anytime_search(instance, AnytimeParams(time_limit=time_limit, seed=seed))
+    stats = dict(res.stats)
+    stats["round_trip_bound"] = round_trip_bound(instance)
+    stats["lower_bound"] = max(stats["round_trip_bound"], stats["dual_bound"])
+    return res.schedule.to_plan("improved", stats)
+
+
 def warm_plan(instance: Instance, *, seed: int = 0, improve: float | None = None) -> Plan:
     """The ``improved`` plan: the warm start and cut-off of the tethered MILP (``exact`` and ``export-model``)."""
     return run_coordinated(instance, "proposed", seed=seed, improve=improve, refine=True)
 
 
-def run_mdtsp(instance: Instance, *, seed: int = 0, time_limit: float | None = None, solver: str = "highs") -> Plan:
-    from ..exact.mdtsp.milp import solve_mdtsp
+WARM_SHARE = 0.1  # share of an exact method's time limit spent on its heuristic start
+WARM_CAP = 10.0  # seconds, at most, of that start
+
+
+def warm_seconds(time_limit: float | None) -> float | None:
+    """Seconds of local search for an exact method's heuristic start: ``WARM_SHARE`` of its time
+    limit, at most ``WARM_CAP``; none without a limit (the start stays deterministic)."""
+    return None if time_limit is None else min(WARM_CAP, WARM_SHARE * time_limit) or None
+
+
+def run_mdtsp(instance: Instance, *, seed: int = 0, time_limit: float | None = None, solver: str = "bp") -> Plan:
+    """The exact min-max MDTSP (:func:`mdtsp_result`) as a plan."""
+    return mdtsp_result(instance, seed=seed, time_limit=time_limit, solver=solver).to_plan(instance, method="mdtsp")
+
+
+def mdtsp_result(
+    instance: Instance, *, seed: int = 0, time_limit: float | None = None, solver: str = "bp"
+) -> MdtspResult:
+    """The exact min-max MDTSP, started from ``relaxed --improve`` run for :func:`warm_seconds`.
+
+    ``solver``: ``"bp"`` (branch-and-price, the default), ``"cpsat"`` or a Pyomo MILP solver name
+    (``"highs"``: the MILP through highspy).  The time limit covers the start too.
+    """
     from ..exact.mdtsp.params import MdtspParams
 
-    params = MdtspParams(time_limit=time_limit, seed=seed, solver=solver)
-    return solve_mdtsp(instance, params).to_plan(instance, method="mdtsp")
+    start = time.perf_counter()
+    routes, _ = relaxed_routes(instance, seed=seed, improve=warm_seconds(time_limit))
+    left = None if time_limit is None else max(0.0, time_limit - (time.perf_counter() - start))
+    params = MdtspParams(time_limit=left, seed=seed, solver="highs" if solver in ("bp", "cpsat") else solver)
+    if solver == "bp":
+        from ..exact.branch_price import solve_branch_price
+
+        result = solve_branch_price(instance, params, incumbent=routes)
+    elif solver == "cpsat":
+        from ..exact.mdtsp.cpsat import solve_cpsat
+
+        result = solve_cpsat(instance, params, hint=routes)
+    else:
+        from ..exact.mdtsp.milp import solve_mdtsp
+
+        result = solve_mdtsp(instance, params, incumbent=routes)
+    return result
 
 
 def run_mdtsp_cpsat(instance: Instance, *, seed: int = 0, time_limit: float | None = None) -> Plan:
-    from ..exact.mdtsp.cpsat import solve_cpsat
-    from ..exact.mdtsp.params import MdtspParams
-
-    return solve_cpsat(instance, MdtspParams(time_limit=time_limit, seed=seed)).to_plan(instance, method="mdtsp-cpsat")
+    """``mdtsp --solver cpsat`` under its own name."""
+    return mdtsp_result(instance, seed=seed, time_limit=time_limit, solver="cpsat").to_plan(instance, "mdtsp-cpsat")
 
 
 def run_exact(

@@ -20,8 +20,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...instance import Instance
+from ...tours import simple_tour
 from ..setpart.master import Master, MasterSolution, _quiet_highs
-from .leaf import shortest_route
+from .leaf import HELD_KARP_MAX, shortest_route
 
 SHARE_EPS = 1e-6
 
@@ -71,10 +72,28 @@ def integral_routes(
     return (None if failing else routes), failing
 
 
+def rounded_routes(instance: Instance, y: NDArray[np.float64], allow: NDArray[np.bool_] | None) -> list[list[int]]:
+    """A plan from LP shares: every target to the allowed vehicle with the largest share, each
+    vehicle's targets in a good tour (Held-Karp when small, else nearest neighbour and 2-opt)."""
+    score = np.where(allow, y, -1.0) if allow is not None else y
+    owner = np.argmax(score, axis=0)
+    routes: list[list[int]] = []
+    for k in range(instance.m):
+        mine = np.flatnonzero(owner == k).tolist()
+        if len(mine) <= HELD_KARP_MAX:
+            found = shortest_route(instance, k, mine)
+            assert found is not None  # Held-Karp always answers
+            routes.append(found[0])
+        else:
+            routes.append(simple_tour(instance.cost_matrix(k), instance.n, mine))
+    return routes
+
+
 def master_mip(
     instance: Instance, master: Master, upper: float, time_limit: float
 ) -> tuple[list[list[int]], float] | None:
-    """Best plan over the master's elementary columns of duration ``< upper`` (HiGHS MIP), or None.
+    """Best plan over the master's elementary columns of duration ``< upper`` (HiGHS MIP), or None;
+    columns are taken whatever the master's current rules (any plan is a plan).
 
     ``min z`` subject to every target covered, at most one column per vehicle, and
     ``z >= duration`` of each vehicle's column.  The routes returned are deduplicated.
@@ -82,7 +101,7 @@ def master_mip(
     cols = [
         c
         for c, (route, dur) in enumerate(zip(master.routes, master.durations, strict=True))
-        if dur < upper and len(set(route)) == len(route) and _allowed(master, c)
+        if dur < upper and len(set(route)) == len(route)
     ]
     if not cols or time_limit <= 0:
         return None
@@ -119,13 +138,6 @@ def master_mip(
     if len({i for r in routes for i in r}) != n:
         return None
     return routes, max(instance.tour_time(k, r) for k, r in enumerate(routes))
-
-
-def _allowed(master: Master, c: int) -> bool:
-    """Whether column ``c`` obeys the master's current assignment rules."""
-    if master.allow is None:
-        return True
-    return bool(master.allow[master.vehicle[c], list(master.routes[c])].all())
 
 
 def remaining(deadline: float) -> float:

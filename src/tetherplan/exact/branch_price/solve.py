@@ -85,7 +85,10 @@ def solve_branch_price(
             t = min(t, lo + 0.5 * (upper - lo))
         if t <= lo:
             break
-        decision = decide(search, t, params.node_limit)
+        better = _Best(instance, upper)
+        decision = decide(search, t, params.node_limit, better.offer)
+        if better.routes is not None and validated_routes(instance, better.routes):
+            routes, upper = better.routes, better.makespan
         trees += 1
         nodes += decision.nodes
         log("bp %s: T=%.6g %s nodes=%d [%.6g, %.6g]", instance.name, t, decision.outcome, decision.nodes, lo, upper)
@@ -122,3 +125,16 @@ def solve_branch_price(
 def _open(lower: float, upper: float, gap: float) -> bool:
     """Whether ``[lower, upper]`` is still wider than the relative ``gap`` (with round-off slack)."""
     return upper - lower > gap * upper * (1.0 + 1e-9)
+
+
+class _Best:
+    """The best plan offered that beats ``makespan`` (starts as the incumbent's)."""
+
+    def __init__(self, instance: Instance, makespan: float) -> None:
+        self.instance, self.makespan = instance, makespan
+        self.routes: list[list[int]] | None = None
+
+    def offer(self, routes: list[list[int]]) -> None:
+        value = route_makespan(self.instance, routes)
+        if value < self.makespan:
+            self.routes, self.makespan = [list(r) for r in routes], value

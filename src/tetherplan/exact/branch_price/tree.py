@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,9 +24,12 @@ from ...instance import Instance
 from ..setpart.pricing import feasible_limit
 from ..setpart.search import ColumnSearch
 from .leaf import shortest_route
-from .rounding import SHARE_EPS, integral_routes, remaining, shares
+from .rounding import SHARE_EPS, integral_routes, master_mip, remaining, rounded_routes, shares
 
 logger = logging.getLogger(__name__)
+
+MIP_EVERY = 20  # nodes between two restricted-master MIPs (over all columns of duration <= T)
+MIP_CAP = 5.0  # seconds, at most, per such MIP
 
 
 @dataclass(frozen=True)
@@ -78,8 +82,17 @@ def _twins(instance: Instance, node: _Node, k: int) -> list[int]:
     return same
 
 
-def decide(search: ColumnSearch, t: float, node_limit: int | None = None) -> Decision:
-    """Branch-and-price for the decision "some plan has makespan ``<= t``" (module docstring)."""
+def decide(
+    search: ColumnSearch,
+    t: float,
+    node_limit: int | None = None,
+    offer: Callable[[list[list[int]]], None] = lambda routes: None,
+) -> Decision:
+    """Branch-and-price for the decision "some plan has makespan ``<= t``" (module docstring).
+
+    ``offer`` receives every plan the tree builds on the way (rounded LP shares), so the caller
+    may keep the best even when it does not fit ``t``.
+    """
     instance = search.instance
     n, m = instance.n, instance.m
     limit = feasible_limit(t)
@@ -98,6 +111,10 @@ def decide(search: ColumnSearch, t: float, node_limit: int | None = None) -> Dec
                 return Decision("feasible", verdict, nodes)
             continue
         root = nodes == 1
+        if nodes % MIP_EVERY == 0:  # now and then the columns found so far may already hold a plan
+            found = master_mip(instance, search.master, limit, min(MIP_CAP, 0.1 * remaining(search.deadline)))
+            if found is not None and found[1] <= limit:
+                return Decision("feasible", found[0], nodes)
         trial, _ = search.trial(t, None if root else node.allow)
         if trial.outcome == "time_limit":
             return Decision("time_limit", None, nodes)
@@ -107,6 +124,10 @@ def decide(search: ColumnSearch, t: float, node_limit: int | None = None) -> Dec
         assert sol is not None
         y = shares(sol, n, m)
         failing: list[int] = []
+        rounded = rounded_routes(instance, y, node.allow)
+        offer(rounded)
+        if _makespan(instance, rounded) <= limit:
+            return Decision("feasible", rounded, nodes)
         if trial.outcome == "feasible":
             routes, failing = integral_routes(instance, sol, y, limit, search.deadline)
             if routes is not None:
@@ -151,3 +172,7 @@ def _leaf(instance: Instance, fixed: NDArray[np.int64], limit: float, deadline: 
             return "infeasible"
         routes.append(found[0])
     return routes
+
+
+def _makespan(instance: Instance, routes: list[list[int]]) -> float:
+    return max(instance.tour_time(k, r) for k, r in enumerate(routes))

@@ -1,0 +1,65 @@
+"""The anytime tether-aware search (heuristic/search/anytime.py): checked, deterministic, never worse."""
+
+from __future__ import annotations
+
+import pytest
+
+from tetherplan import check_plan, generate_instance
+from tetherplan.errors import TetherplanError
+from tetherplan.heuristic.search.anytime import AnytimeParams, anytime_search
+from tetherplan.methods.run import run_coordinated
+
+SMALL = AnytimeParams(relax_rounds=5, rounds=6, refine_attempts=4, restart=3)
+
+
+@pytest.mark.parametrize(("n", "m", "seed"), [(8, 2, 0), (10, 3, 1), (14, 3, 2), (12, 4, 3)])
+def test_result_passes_the_checker_with_tethers(n: int, m: int, seed: int) -> None:
+    inst = generate_instance(n, m, seed)
+    res = anytime_search(inst, SMALL)
+    plan = res.schedule.to_plan("improved")
+    check = check_plan(inst, plan, tethers=True)
+    assert check.ok, check.violation
+    assert plan.makespan == pytest.approx(res.makespan)
+    assert sorted(t for r in plan.routes for t in r) == list(range(inst.n))
+    assert res.stats["search_rounds"] == SMALL.rounds
+
+
+def test_deterministic_given_seed_and_rounds() -> None:
+    inst = generate_instance(12, 3, 5)
+    a = anytime_search(inst, SMALL)
+    b = anytime_search(inst, SMALL)
+    assert a.schedule.routes == b.schedule.routes
+    assert a.schedule.waits == b.schedule.waits
+    assert a.makespan == b.makespan
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_never_worse_than_its_resolved_start(seed: int) -> None:
+    inst = generate_instance(12, 3, seed)
+    res = anytime_search(inst, SMALL)
+    assert res.makespan <= res.stats["resolved_makespan"] + 1e-12
+    assert res.makespan <= res.stats["refined_makespan"] + 1e-12
+    proposed = run_coordinated(inst, "proposed")
+    assert res.makespan <= proposed.makespan + 1e-9  # the primal-dual routes resolved are a start
+    assert res.stats["proposed_makespan"] <= proposed.makespan + 1e-9
+
+
+def test_more_rounds_never_hurt_on_a_fixed_seed() -> None:
+    inst = generate_instance(10, 2, 7)
+    few = anytime_search(inst, AnytimeParams(relax_rounds=5, rounds=2, refine_attempts=2, restart=3))
+    many = anytime_search(inst, AnytimeParams(relax_rounds=5, rounds=12, refine_attempts=2, restart=3))
+    assert many.makespan <= few.makespan + 1e-12
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        {"time_limit": -1.0},
+        {"rounds": -1},
+        {"relax_share": 0.9, "refine_share": 0.1},
+        {"refine_share": -0.1},
+    ],
+)
+def test_bad_parameters_are_refused(bad: dict) -> None:
+    with pytest.raises(TetherplanError):
+        AnytimeParams(**bad)
