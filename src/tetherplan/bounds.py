@@ -12,8 +12,9 @@ they bound the tethered problem and the relaxed one alike:
 - ``dual``: the primal-dual heuristic's own dual solution, normalised by
   ``sum W``; feasible for (1)-(4), hence a bound
   (:mod:`tetherplan.heuristic.primal_dual.certificate`).
-- ``mdtsp``: the exact min-max multi-depot TSP (:mod:`tetherplan.exact.mdtsp.milp`): its
-  optimum, or HiGHS's best bound after the time limit.
+- ``mdtsp``: the exact min-max multi-depot TSP: its optimum, or the engine's proven bound after
+  the time limit; by default branch-and-price (:mod:`tetherplan.exact.branch_price`), else
+  CP-SAT or the MILP (:mod:`tetherplan.exact.mdtsp`).
 - ``flow``: the min-max multi-depot edge LP with generalised subtour cuts
   (:mod:`tetherplan.exact.flow`, ``models/flow_bound.md``): min-sum/m generalised to speeds and
   service times, searched over trial makespans together with the round trip; valid at any
@@ -57,15 +58,38 @@ def dual_lower_bound(instance: Instance) -> dict[str, Any]:
     return {"value": float(pd.dual_bound), "status": "feasible dual"}
 
 
-def mdtsp_lower_bound(instance: Instance, *, solver: str = "highs", time_limit: float | None = 60.0) -> dict[str, Any]:
-    """The MDTSP MILP's proven bound: the optimum to within 1e-6 (status ``optimal``), or the
-    best bound at the time limit (status says why); ``incumbent`` is the best makespan found."""
-    from .exact.mdtsp.milp import solve_mdtsp
+def mdtsp_lower_bound(
+    instance: Instance,
+    *,
+    solver: str = "bp",
+    time_limit: float | None = 60.0,
+    lower: float | None = None,
+) -> dict[str, Any]:
+    """The exact MDTSP's proven bound: the optimum to within 1e-6 (status ``optimal``), or the
+    best bound at the time limit (status says why); ``incumbent`` is the best makespan found.
+
+    ``solver``: ``"bp"`` (branch-and-price, from the ``relaxed`` routes and ``lower``), ``"cpsat"``,
+    or a Pyomo MILP solver name (``"highs"``).
+    """
     from .exact.mdtsp.params import MdtspParams
 
-    res = solve_mdtsp(instance, MdtspParams(solver=solver, time_limit=time_limit))
-    # the proven bound, not the incumbent: "optimal" means proven within HiGHS's gap (1e-6)
-    return {"value": float(res.lower_bound), "status": res.status, "incumbent": res.makespan, "gap": res.gap}
+    if solver == "bp":
+        from .exact.branch_price import solve_branch_price
+        from .heuristic.relaxed import relaxed_routes
+
+        routes, _ = relaxed_routes(instance)
+        res = solve_branch_price(instance, MdtspParams(time_limit=time_limit), incumbent=routes, lower=lower)
+    elif solver == "cpsat":
+        from .exact.mdtsp.cpsat import solve_cpsat
+
+        res = solve_cpsat(instance, MdtspParams(time_limit=time_limit))
+    else:
+        from .exact.mdtsp.milp import solve_mdtsp
+
+        res = solve_mdtsp(instance, MdtspParams(solver=solver, time_limit=time_limit))
+    # the proven bound, not the incumbent: "optimal" means proven within the gap (1e-6)
+    out = {"value": float(res.lower_bound), "status": res.status, "incumbent": res.makespan, "gap": res.gap}
+    return {**out, "engine": res.engine}
 
 
 def flow_lower_bound(instance: Instance, *, time_limit: float | None = 60.0) -> dict[str, Any]:
@@ -102,6 +126,7 @@ def lower_bounds(
     setpart: bool = False,
     time_limit: float | None = 60.0,
     solver: str = "highs",
+    mdtsp_solver: str = "bp",
     progress: bool = False,
 ) -> dict[str, Any]:
     """Compute the valid lower bounds asked for, plus ``best``.
@@ -116,6 +141,11 @@ def lower_bounds(
     time_limit : float, optional
         Time limit of the MDTSP solve, of the LP, of the flow bound and of the set-partitioning
         search (each).
+    solver : str
+        The LP's solver.
+    mdtsp_solver : str
+        The MDTSP engine (:func:`mdtsp_lower_bound`): branch-and-price by default, started from
+        the best of the other bounds.
     progress : bool
         Log the set-partitioning search's trials at INFO level (``tetherplan -v bound``).
 
@@ -132,13 +162,14 @@ def lower_bounds(
         found["lp"] = lp_lower_bound(instance, solver=solver, time_limit=time_limit)
     if dual:
         found["dual"] = dual_lower_bound(instance)
-    if mdtsp:
-        found["mdtsp"] = mdtsp_lower_bound(instance, solver=solver, time_limit=time_limit)
     if flow:
         found["flow"] = flow_lower_bound(instance, time_limit=time_limit)
     if setpart:
         cheap = max([found["round_trip"]] + [found[k]["value"] for k in ("lp", "dual", "flow") if _usable(found, k)])
         found["setpart"] = setpart_lower_bound(instance, lower=cheap, time_limit=time_limit, progress=progress)
+    if mdtsp:
+        start = max([found["round_trip"]] + [found[k]["value"] for k in BOUNDS if _usable(found, k)])
+        found["mdtsp"] = mdtsp_lower_bound(instance, solver=mdtsp_solver, time_limit=time_limit, lower=start)
     found["best"] = max([found["round_trip"]] + [found[k]["value"] for k in BOUNDS if _usable(found, k)])
     return found
 

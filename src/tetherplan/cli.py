@@ -235,6 +235,7 @@ def _cmd_bound(args: argparse.Namespace) -> int:
         setpart=not args.no_setpart,
         time_limit=args.time_limit,
         solver=args.solver,
+        mdtsp_solver=args.mdtsp_solver,
         progress=args.verbose,
     )
     if args.json:
@@ -365,7 +366,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="plan JSON file to write")
     p.add_argument("--json", action="store_true", help="one JSON object: method, makespan, out, stats")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--time-limit", type=float, metavar="S", help="time limit of time-limited methods (ortools, exact)")
+    p.add_argument(
+        "--time-limit", type=float, metavar="S", help="time limit of ortools, mdtsp, exact and (anytime) improved"
+    )
     p.add_argument("--improve", type=float, metavar="SECONDS", help="improve the relaxed routes by local search first")
     p.add_argument("--time-step", type=float, metavar="D", help="time step of --method exact (s, default 0.25)")
     p.add_argument(
@@ -383,7 +386,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bound", help="every valid lower bound on the optimal makespan, and the best")
     _add_instance(p)
     p.add_argument(
-        "--time-limit", type=float, default=60.0, metavar="S", help="time limit of each of the MILP, LP, flow, setpart"
+        "--time-limit", type=float, default=60.0, metavar="S", help="time limit of each: MDTSP, LP, flow, setpart"
     )
     p.add_argument(
         "--json", action="store_true", help="one JSON object with round_trip, lp, dual, mdtsp, setpart, best"
@@ -394,7 +397,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--flow", action="store_true", help="also the flow bound (edge LP with cuts; setpart starts from it)"
     )
-    p.add_argument("--solver", default="highs", metavar="NAME", help="Pyomo LP/MILP solver (default highs)")
+    p.add_argument("--solver", default="highs", metavar="NAME", help="Pyomo LP solver (default highs)")
+    p.add_argument(
+        "--mdtsp-solver",
+        default="bp",
+        metavar="NAME",
+        help="MDTSP engine: bp (branch-and-price, default), cpsat, or a Pyomo MILP solver (highs)",
+    )
     p.set_defaults(func=_cmd_bound)
 
     p = sub.add_parser("export-model", help="write a formulation for an instance as .lp or .mps")

@@ -91,8 +91,18 @@ def run_improved(
     return res.schedule.to_plan("improved", stats)
 
 
-def warm_plan(instance: Instance, *, seed: int = 0, improve: float | None = None) -> Plan:
-    """The ``improved`` plan: the warm start and cut-off of the tethered MILP (``exact`` and ``export-model``)."""
+def warm_plan(
+    instance: Instance, *, seed: int = 0, improve: float | None = None, time_limit: float | None = None
+) -> Plan:
+    """The ``improved`` plan: the warm start and cut-off of the tethered MILP (``exact`` and ``export-model``).
+
+    With ``time_limit`` (the exact method's) and no ``improve``, the anytime ``improved`` search
+    runs for :func:`warm_seconds` of it, so a time-limited exact run starts from the best
+    tangle-free plan that share buys.
+    """
+    budget = warm_seconds(time_limit) if improve is None else None
+    if budget:
+        return run_improved(instance, seed=seed, time_limit=budget)
     return run_coordinated(instance, "proposed", seed=seed, improve=improve, refine=True)
 
 
@@ -167,7 +177,7 @@ def run_exact(
     from dataclasses import replace
 
     from ..errors import TetherplanError
-    from ..exact.mdtsp.milp import solve_mdtsp
+    from ..exact.branch_price import solve_branch_price
     from ..exact.mdtsp.params import MdtspParams
     from ..exact.tethered.params import TetheredParams
     from ..exact.tethered.solve import solve_tethered_cascade
@@ -176,8 +186,10 @@ def run_exact(
         raise TetherplanError(f"--time-step must be positive, got {time_step}")
     params = TetheredParams(time_step=time_step, seed=seed, rule=conflict_rule, tie_break=tie_break)  # checked early
     start = time.perf_counter()
-    warm = warm_plan(instance, seed=seed, improve=improve)
-    lb = solve_mdtsp(instance, MdtspParams(time_limit=None if time_limit is None else max(1.0, 0.2 * time_limit)))
+    warm = warm_plan(instance, seed=seed, improve=improve, time_limit=time_limit)
+    # the MDTSP bound by branch-and-price from the warm plan's routes (tethers ignored: still a plan)
+    share = None if time_limit is None else max(1.0, 0.2 * time_limit)
+    lb = solve_branch_price(instance, MdtspParams(time_limit=share), incumbent=warm.routes)
     remaining = None if time_limit is None else max(1.0, time_limit - (time.perf_counter() - start))
     res = solve_tethered_cascade(
         instance, replace(params, time_limit=remaining), levels=levels, warm=warm, lower_bound=lb.lower_bound
