@@ -36,6 +36,7 @@ from tetherplan.instance import Instance  # noqa: E402
 from tetherplan.plan import Plan  # noqa: E402
 
 FIELDS = ["n", "m", "seed", "engine", "status", "makespan", "bound", "gap", "seconds", "time_limit", "nodes", "start"]
+FIELDS += ["start_improve_s"]
 
 
 def run_engine(engine: str, instance: Instance, routes: list[list[int]], seconds: float, threads: int) -> MdtspResult:
@@ -83,6 +84,9 @@ def main() -> None:
     ap.add_argument("--bp-time", type=float, default=600.0)
     ap.add_argument("--peer-time", type=float, default=60.0, help="time limit of CP-SAT and the MILP")
     ap.add_argument("--cpsat-threads", type=int, default=2, help="CP-SAT workers (the machine's cores)")
+    ap.add_argument(
+        "--improve", type=float, default=0.0, help="seconds of relaxed --improve for the common start (0: none)"
+    )
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--summary", action="store_true", help="only print the table of --out and exit")
     args = ap.parse_args()
@@ -99,7 +103,7 @@ def main() -> None:
             for m in args.vehicles:
                 for seed in range(args.seeds):
                     instance = generate_instance(n, m, seed)
-                    routes, _ = relaxed_routes(instance, seed=seed)
+                    routes, _ = relaxed_routes(instance, seed=seed, improve=args.improve or None)
                     start = max(instance.tour_time(k, r) for k, r in enumerate(routes))
                     for engine in args.engines:
                         if (str(n), str(m), str(seed), engine) in keys:
@@ -125,6 +129,7 @@ def main() -> None:
                                 "time_limit": limit,
                                 "nodes": res.extra.get("nodes", ""),
                                 "start": f"{start:.9g}",
+                                "start_improve_s": args.improve,
                             }
                         )
                         print(n, m, seed, engine, res.status, f"{res.makespan:.6f}", f"{seconds:.1f}s", flush=True)

@@ -100,6 +100,13 @@ METHODS: dict[str, Method] = {
             "optimal for the discretised conservative model (--time-step, --time-limit)",
         ),
         Method(
+            "bracket",
+            run.run_bracket,
+            True,
+            "tethered optimum bracketed by MDTSP route sets in order of makespan, each flown, scheduled, "
+            "or given to the restricted time-indexed MILP (n <= 18; --time-limit, default 60 s)",
+        ),
+        Method(
             "improved",
             run.run_improved,
             True,

@@ -91,6 +91,44 @@ def run_improved(
     return res.schedule.to_plan("improved", stats)
 
 
+def run_bracket(
+    instance: Instance,
+    *,
+    seed: int = 0,
+    time_limit: float | None = None,
+    time_step: float = 0.25,
+    improve: float | None = None,
+) -> Plan:
+    """The tethered optimum bracketed by MDTSP route sets in order of makespan (n <= 18;
+    :func:`tetherplan.exact.tethered.bracket.tethered_bracket`), from the :func:`warm_plan`.
+
+    Each route set is flown at full speed, then scheduled by time scheduling (Algorithm 7) and
+    by the hybrid with refinement, then by the restricted time-indexed MILP; ``stats`` holds the
+    bracket ``[lower, upper]`` and its status.
+    """
+    from ..exact.tethered.bracket import tethered_bracket
+    from ..heuristic.coordination.refine import RefineParams, refine, shorten_waits
+    from ..heuristic.coordination.resolve import coordinate
+
+    def time_scheduling(inst: Instance, routes: list[list[int]]) -> Plan:
+        return shorten_waits(inst, coordinate(inst, routes, "ts").schedule).to_plan("ts")
+
+    def hybrid(inst: Instance, routes: list[list[int]]) -> Plan:
+        return refine(inst, coordinate(inst, routes, "proposed").schedule, RefineParams())[0].to_plan("improved")
+
+    limit = 60.0 if time_limit is None else time_limit
+    start = time.perf_counter()
+    warm = warm_plan(instance, seed=seed, improve=improve, time_limit=limit)
+    left = max(0.0, limit - (time.perf_counter() - start))
+    res = tethered_bracket(
+        instance, incumbent=warm, time_limit=left, time_step=time_step, schedulers=(time_scheduling, hybrid), seed=seed
+    )
+    from dataclasses import replace
+
+    plan = res.to_plan().with_stats(heuristic_makespan=warm.makespan, source_method=res.to_plan().method)
+    return replace(plan, method="bracket")
+
+
 def warm_plan(
     instance: Instance, *, seed: int = 0, improve: float | None = None, time_limit: float | None = None
 ) -> Plan:

@@ -6,5 +6,8 @@ Pyomo code (the one place the model is built); :mod:`.schedule` decoding and gri
 :mod:`.retime` and :mod:`.compact` continuous re-timing; :mod:`.prepare` warm start and horizon;
 :mod:`.finish` the tie-break and the returned plan; :mod:`.params` and :mod:`.result` the
 parameters and result; :mod:`.solve` the driver (``solve_tethered``, ``solve_tethered_cascade``,
-``export_tethered``).  Imported one by one, so that the grid does not load Pyomo.
+``export_tethered``).  Beyond the whole-instance MILP (``models/tethered_bracket.md``):
+:mod:`.routesets` MDTSP route sets in order of makespan, :mod:`.restricted` the MILP restricted to
+one route set, :mod:`.tries` and :mod:`.bracket` (``tethered_bracket``) the bracket of the tethered
+optimum, :mod:`.bracket_result` its result.  Imported one by one, so that the grid does not load Pyomo.
 """
