@@ -42,6 +42,7 @@ FIELDS = [
     "iterations",
     "bound_s",
     "time_limit",
+    "flow",
 ]
 
 
@@ -54,6 +55,9 @@ def main() -> None:
     ap.add_argument("--time-limit", type=float, default=60.0)
     ap.add_argument("--cpsat-time", type=float, default=30.0)
     ap.add_argument("--improve", type=float, default=2.0)
+    ap.add_argument(
+        "--flow", action="store_true", help="start from the flow bound, run for 20 %% of --time-limit (same budget)"
+    )
     ap.add_argument("--out", default="results/setpart/strength_mixed.csv")
     args = ap.parse_args()
     with csv_rows(args.out, FIELDS, f"0..{args.seeds - 1} per (n, m)") as write:
@@ -65,6 +69,7 @@ def main() -> None:
                     best, routes = plan.makespan, plan.routes
                     row: dict[str, Any] = {"suite": args.suite, "n": n, "m": m, "seed": seed, "optimum": ""}
                     row["cpsat_lb"] = ""
+                    row["flow"] = ""
                     if args.suite == "mixed":
                         cp = cpsat(inst, args.cpsat_time)
                         row["cpsat_lb"] = f"{cp.lower_bound:.9g}"
@@ -73,7 +78,14 @@ def main() -> None:
                         if cp.status == "optimal" and cp.makespan is not None:
                             row["optimum"] = f"{cp.makespan:.9g}"
                     t0 = time.perf_counter()
-                    b = setpart_bound(inst, upper=best, routes=routes, time_limit=args.time_limit)
+                    lower = None
+                    if args.flow:
+                        from tetherplan.exact.flow import flow_bound
+
+                        lower = flow_bound(inst, time_limit=0.2 * args.time_limit).value
+                        row["flow"] = f"{lower:.9g}"
+                    left = args.time_limit - (time.perf_counter() - t0)
+                    b = setpart_bound(inst, lower=lower, upper=best, routes=routes, time_limit=left)
                     elapsed = time.perf_counter() - t0
                     opt = float(row["optimum"]) if row["optimum"] else None
                     row.update(

@@ -185,7 +185,25 @@ def mdtsp_result(
         from ..exact.mdtsp.milp import solve_mdtsp
 
         result = solve_mdtsp(instance, params, incumbent=routes)
-    return result
+    return _no_worse_than(instance, result, routes)
+
+
+def _no_worse_than(instance: Instance, result: MdtspResult, routes: list[list[int]]) -> MdtspResult:
+    """``result`` with the start's ``routes`` when the engine returned none or longer ones (an engine
+    that only takes a hint, CP-SAT, may end its time with neither); its proven bound is kept."""
+    from dataclasses import replace
+
+    from ..exact.mdtsp.result import relative_gap, route_makespan
+
+    start = route_makespan(instance, routes)
+    if result.makespan is not None and result.makespan <= start:
+        return result
+    extra = {**result.extra, "returned_start": True}
+    status = "optimal" if result.lower_bound >= start * (1 - 1e-6) else result.status
+    if status == "no_solution":
+        status = "time_limit"
+    gap = relative_gap(start, result.lower_bound)
+    return replace(result, routes=routes, makespan=start, gap=gap, status=status, extra=extra)
 
 
 def run_mdtsp_cpsat(instance: Instance, *, seed: int = 0, time_limit: float | None = None) -> Plan:
