@@ -21,9 +21,9 @@ from numpy.typing import NDArray
 
 from ...errors import TetherplanError
 from ...instance import Instance
-from .certificate import Certificate, certificate_margin, required_margin, vehicle_bounds
+from .certificate import Certificate, certificate_margin, required_margin
 from .master import Master, MasterSolution
-from .pricing import DEFAULT_NG_SIZE, Priced, VehiclePricer, feasible_limit
+from .pricing import DEFAULT_NG_SIZE, EXACT_LABEL_CAP, Priced, VehiclePricer, feasible_limit
 from .result import SetPartBound, Trial
 from .start import heuristic_plan, round_trip, seed_routes
 
@@ -32,6 +32,7 @@ logger = logging.getLogger(__name__)
 FEASIBLE_EPS = 1e-7  # phase-1 objective below this: the covering LP counts as feasible at T
 HEURISTIC_ROUTES = 10  # routes per vehicle and call of the heuristic pricing
 HEURISTIC_LABELS = 300_000  # labels per heuristic call (its routes are real; it proves nothing)
+MIN_LABEL_CAP = 10_000  # the least label cap of an exact call near the deadline
 
 
 class ColumnSearch:
@@ -48,6 +49,7 @@ class ColumnSearch:
         self.log = log
         self.iterations = 0
         self.last: MasterSolution | None = None  # the last master solution of the last trial
+        self.label_rate: float | None = None  # labels per second of the exact pricing, slowest seen
         for k in range(instance.m):
             for i in range(instance.n):
                 self.add(k, (i,))
@@ -84,6 +86,22 @@ class ColumnSearch:
                 if len(set(route)) != len(route):
                     grown += pricer.forbid_cycles(route)
         return grown
+
+    def exact_price(self, k: int, prize: NDArray[np.float64], t: float, theta: float) -> Priced:
+        """Exact pricing of vehicle ``k`` (its ``ub`` bounds every route's prize), with a label cap
+        that the time left can afford at the label rate measured so far: a capped call still
+        returns a valid, weaker bound (:mod:`.labeling`), and the deadline is kept."""
+        cap = EXACT_LABEL_CAP
+        left = self.deadline - time.perf_counter()
+        if self.label_rate is not None and np.isfinite(left):
+            cap = int(min(EXACT_LABEL_CAP, max(MIN_LABEL_CAP, self.label_rate * left / self.instance.m)))
+        t0 = time.perf_counter()
+        res = self.pricers[k].price(np.maximum(prize, 0.0), t, theta, label_cap=cap)
+        spent = time.perf_counter() - t0
+        if res.labels > 10_000 and spent > 0:
+            rate = res.labels / spent
+            self.label_rate = rate if self.label_rate is None else min(self.label_rate, rate)
+        return res
 
     @property
     def pricing_calls(self) -> int:
@@ -125,10 +143,7 @@ class ColumnSearch:
             if time.perf_counter() > self.deadline:
                 return Trial(t, "time_limit", phase1, count), None
             thresholds = [-mu[k] + phase1 / (2 * m) for k in range(m)]
-            if allow is None:
-                priced = vehicle_bounds(self.pricers, pi, t, thresholds)
-            else:  # each vehicle priced on its allowed targets only
-                priced = [p.price(prizes[k], t, thresholds[k]) for k, p in enumerate(self.pricers)]
+            priced = [self.exact_price(k, prizes[k], t, thresholds[k]) for k in range(m)]
             ubs = [res.ub for res in priced]
             margin = certificate_margin(pi, ubs)
             if margin > required_margin(pi):
