@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from setpart_common import csv_rows  # noqa: E402
+from setpart_common import csv_rows, mixed_instance  # noqa: E402
 
 from tetherplan.check import check_plan  # noqa: E402
 from tetherplan.exact.branch_price import solve_branch_price  # noqa: E402
@@ -77,6 +77,7 @@ def summary(path: Path) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--suite", choices=["paper", "mixed"], default="paper", help="mixed: unequal speeds, service")
     ap.add_argument("--sizes", type=int, nargs="+", default=[12, 20, 30])
     ap.add_argument("--vehicles", type=int, nargs="+", default=[3])
     ap.add_argument("--seeds", type=int, default=5)
@@ -96,13 +97,14 @@ def main() -> None:
     logging.basicConfig(level=logging.WARNING)
     old = _done(args.out)
     keys = {(r["n"], r["m"], r["seed"], r["engine"]) for r in old}
-    with csv_rows(args.out, FIELDS, f"0..{args.seeds - 1} per (n, m); paper generator") as write:
+    with csv_rows(args.out, FIELDS, f"0..{args.seeds - 1} per (n, m); suite {args.suite}") as write:
         for row in old:
             write(row)
         for n in args.sizes:
             for m in args.vehicles:
                 for seed in range(args.seeds):
-                    instance = generate_instance(n, m, seed)
+                    build = mixed_instance if args.suite == "mixed" else generate_instance
+                    instance = build(n, m, seed)
                     routes, _ = relaxed_routes(instance, seed=seed, improve=args.improve or None)
                     start = max(instance.tour_time(k, r) for k, r in enumerate(routes))
                     for engine in args.engines:
