@@ -264,13 +264,7 @@ def first_tether_violation(instance: Instance, plan: Plan, start: float = 0.0) -
     tol = 1e-9 * scale
     best: Violation | None = None
     # whole-mission bounding boxes (from ``start`` on) rule out pairs that never come near
-    boxes = []
-    for k, vehicle in enumerate(plan.vehicles):
-        traj = vehicle.trajectory
-        later = traj[:, 0] >= start
-        last = max(int(np.argmax(later)) - 1, 0) if later.any() else len(traj) - 1
-        pts = np.vstack([traj[last:, 1:], instance.depots[k]])
-        boxes.append((pts.min(axis=0), pts.max(axis=0)))
+    boxes = mission_boxes(instance, plan, start)
     for i in range(instance.m):
         for j in range(i + 1, instance.m):
             (lo_i, hi_i), (lo_j, hi_j) = boxes[i], boxes[j]
@@ -282,9 +276,70 @@ def first_tether_violation(instance: Instance, plan: Plan, start: float = 0.0) -
     return best
 
 
+def mission_boxes(instance: Instance, plan: Plan, start: float = 0.0) -> list[tuple[FloatArray, FloatArray]]:
+    """Per vehicle, the bounding box of its depot and of every place it is at from ``start`` on.
+
+    Two vehicles whose boxes are farther apart than the clearance cannot meet after
+    ``start`` (each tether lies in the box of its depot and its vehicle).
+    """
+    boxes = []
+    for k, vehicle in enumerate(plan.vehicles):
+        traj = vehicle.trajectory
+        later = traj[:, 0] >= start
+        last = max(int(np.argmax(later)) - 1, 0) if later.any() else len(traj) - 1
+        pts = np.vstack([traj[last:, 1:], instance.depots[k]])
+        boxes.append((pts.min(axis=0), pts.max(axis=0)))
+    return boxes
+
+
+@dataclass(frozen=True)
+class PairHit:
+    """The first violation of one pair of vehicles and the end of the interval it was found on."""
+
+    violation: Violation
+    interval_end: float
+
+
+def first_pair_violation(
+    instance: Instance,
+    plan: Plan,
+    i: int,
+    j: int,
+    start: float = 0.0,
+    *,
+    after: float = -np.inf,
+    until: float = np.inf,
+) -> PairHit | None:
+    """What :func:`first_tether_violation` finds for the pair ``(i, j)`` alone (same arithmetic).
+
+    The time intervals of the pair that end at or after ``start`` are examined in time
+    order; the first one with a hit gives the result.  ``after`` and ``until`` skip the
+    intervals that begin at or before ``after`` or after ``until`` (a caller that knows
+    the first ones are clean, or that needs no hit later than ``until``).  Incremental
+    planners cache the answer: while neither trajectory nor the plan's end changes, it
+    holds for a later ``start`` as long as that does not exceed ``interval_end``.
+    """
+    return _pair_hit(instance, plan, i, j, plan.end_time(), 1e-9 * instance.scale, start, after, until)
+
+
 def _pair_violation(
     instance: Instance, plan: Plan, i: int, j: int, horizon: float, tol: float, start: float = 0.0
 ) -> Violation | None:
+    hit = _pair_hit(instance, plan, i, j, horizon, tol, start)
+    return None if hit is None else hit.violation
+
+
+def _pair_hit(
+    instance: Instance,
+    plan: Plan,
+    i: int,
+    j: int,
+    horizon: float,
+    tol: float,
+    start: float = 0.0,
+    after: float = -np.inf,
+    until: float = np.inf,
+) -> PairHit | None:
     vi, vj = plan.vehicles[i], plan.vehicles[j]
     times = np.union1d(vi.trajectory[:, 0], vj.trajectory[:, 0])
     times = np.union1d(times[times <= horizon], [0.0, horizon])
@@ -303,7 +358,9 @@ def _pair_violation(
     lo_j = np.minimum(np.minimum(pj[:-1], pj[1:]), d_j)
     hi_j = np.maximum(np.maximum(pj[:-1], pj[1:]), d_j)
     gap = np.linalg.norm(np.maximum(0.0, np.maximum(lo_j - hi_i, lo_i - hi_j)), axis=1)
-    near = np.flatnonzero((gap <= clearance + tol) & (times[1:] >= start))
+    near = np.flatnonzero(
+        (gap <= clearance + tol) & (times[1:] >= start) & (times[:-1] > after) & (times[:-1] <= until)
+    )
     for s in near:
         t0, t1 = float(times[s]), float(times[s + 1])
         h = t1 - t0
@@ -331,15 +388,19 @@ def _pair_violation(
                         hit = (r, dr)
                         break
         if hit is not None:
-            t = t0 + hit[0]
-            if clearance > 0:
-                msg = (
-                    f"tethers of vehicles {i} and {j} are {hit[1]:.6g} m apart, "
-                    f"less than the clearance {clearance:g} m, at t={t:.6f}"
-                )
-                return Violation("clearance", msg, (i, j), t)
-            return Violation("crossing", f"tethers of vehicles {i} and {j} cross at t={t:.6f}", (i, j), t)
+            return PairHit(tether_violation(instance, i, j, t0 + hit[0], hit[1]), t1)
     return None
+
+
+def tether_violation(instance: Instance, i: int, j: int, t: float, distance: float) -> Violation:
+    """The violation of tethers ``i`` and ``j`` found at time ``t``, ``distance`` apart."""
+    if instance.clearance > 0:
+        msg = (
+            f"tethers of vehicles {i} and {j} are {distance:.6g} m apart, "
+            f"less than the clearance {instance.clearance:g} m, at t={t:.6f}"
+        )
+        return Violation("clearance", msg, (i, j), t)
+    return Violation("crossing", f"tethers of vehicles {i} and {j} cross at t={t:.6f}", (i, j), t)
 
 
 def _first_below(

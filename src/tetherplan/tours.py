@@ -22,6 +22,7 @@ from itertools import accumulate
 from typing import TypeVar
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
@@ -74,8 +75,15 @@ def nearest_neighbour(cost: FloatArray, start: int, nodes: Sequence[int]) -> lis
 
 def two_opt(cost: FloatArray, start: int, order: Order, max_rounds: int = 1000) -> list[int]:
     """Improve the closed tour ``start, *order, start`` by first-improvement 2-opt moves until none improves."""
-    tour = [start, *order, start]
-    n = len(tour)
+    tour = np.array([start, *order, start], dtype=np.int64)
+    out = _two_opt_rounds(np.ascontiguousarray(cost, dtype=np.float64), tour, max_rounds)
+    return [int(v) for v in out[1:-1]]
+
+
+@njit(cache=True)
+def _two_opt_rounds(cost: FloatArray, tour: IntArray, max_rounds: int) -> IntArray:  # pragma: no cover - compiled
+    """The loops of :func:`two_opt` (compiled; same scan order and arithmetic as the plain loops)."""
+    n = tour.shape[0]
     for _ in range(max_rounds):
         improved = False
         for i in range(1, n - 2):
@@ -84,12 +92,12 @@ def two_opt(cost: FloatArray, start: int, order: Order, max_rounds: int = 1000) 
                 c, d = tour[j], tour[j + 1]
                 delta = cost[a, c] + cost[b, d] - cost[a, b] - cost[c, d]
                 if delta < -1e-12:
-                    tour[i : j + 1] = tour[i : j + 1][::-1]
+                    tour[i : j + 1] = tour[i : j + 1][::-1].copy()
                     b = tour[i]
                     improved = True
         if not improved:
             break
-    return tour[1:-1]
+    return tour
 
 
 def simple_tour(cost: FloatArray, start: int, nodes: Sequence[int]) -> list[int]:

@@ -28,6 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..tours import held_karp, nearest_neighbour, tour_cost
+from . import routing_moves
 
 FloatArray = NDArray[np.float64]
 EPS = 1e-12  # least improvement a local-search move must make (guards against cycling)
@@ -36,72 +37,17 @@ DEFAULT_KICKS = 100  # double-bridge kicks in all, above the exact limit (measur
 DEFAULT_RESTARTS = 8  # starts of the search: nearest neighbour, then seeded random orders
 
 
-def _best_two_opt(cost: FloatArray, tour: NDArray[np.int64]) -> tuple[float, int, int]:
-    """Best 2-opt move on the cycle ``tour`` (tour[0] = depot): delta, i, j (reverse tour[i+1..j])."""
-    a = tour
-    b = np.roll(tour, -1)
-    d = cost[a, b]
-    delta = cost[a[:, None], a[None, :]] + cost[b[:, None], b[None, :]] - d[:, None] - d[None, :]
-    size = len(tour)
-    delta = np.triu(delta, 2) + np.tril(np.full((size, size), np.inf), 1)
-    delta[0, size - 1] = np.inf  # edges (t[0], t[1]) and (t[L-1], t[0]) are adjacent
-    flat = int(np.argmin(delta))
-    i, j = divmod(flat, size)
-    return float(delta[i, j]), i, j
-
-
-def _best_or_opt(cost: FloatArray, tour: NDArray[np.int64], max_len: int = 3) -> tuple[float, int, int, int, bool]:
-    """Best Or-opt move: delta, segment start i, length s, edge j to insert into, reversed?"""
-    size = len(tour)
-    a = tour
-    b = np.roll(tour, -1)
-    d = cost[a, b]
-    pos = np.arange(size)
-    best: tuple[float, int, int, int, bool] = (np.inf, -1, 0, -1, False)
-    for s in range(1, min(max_len, size - 2) + 1):
-        starts = np.arange(1, size - s + 1)  # segment tour[i .. i+s-1], never the depot
-        first = tour[starts]
-        last = tour[starts + s - 1]
-        prev = tour[starts - 1]
-        nxt = tour[(starts + s) % size]
-        gain = cost[prev, first] + cost[last, nxt] - cost[prev, nxt]
-        fwd = cost[a[None, :], first[:, None]] + cost[last[:, None], b[None, :]] - d[None, :]
-        rev = cost[a[None, :], last[:, None]] + cost[first[:, None], b[None, :]] - d[None, :]
-        # edge j = (tour[j], tour[j+1]) must not touch the segment: j not in [i-1, i+s-1]
-        bad = (pos[None, :] >= starts[:, None] - 1) & (pos[None, :] <= starts[:, None] + s - 1)
-        for reverse, ins in ((False, fwd), (True, rev)):
-            if s == 1 and reverse:
-                continue
-            delta = np.where(bad, np.inf, ins - gain[:, None])
-            flat = int(np.argmin(delta))
-            r, j = divmod(flat, size)
-            if delta[r, j] < best[0]:
-                best = (float(delta[r, j]), int(starts[r]), s, j, reverse)
-    return best
-
-
 def local_search(cost: FloatArray, start: int, order: list[int], max_moves: int = 100_000) -> list[int]:
     """Best-improvement 2-opt and Or-opt on ``start, *order, start`` until no move improves.
 
     Each step applies the better of the best 2-opt move (reverse a stretch) and the
-    best Or-opt move (move 1-3 consecutive nodes elsewhere, possibly reversed).
+    best Or-opt move (move 1-3 consecutive nodes elsewhere, possibly reversed); the
+    moves are scanned by the compiled kernel :func:`.routing_moves.local_search`.
     """
     if len(order) < 3:
         return list(order)
     tour = np.array([start, *order], dtype=np.int64)
-    for _ in range(max_moves):
-        d2, i, j = _best_two_opt(cost, tour)
-        d3, si, s, ej, reverse = _best_or_opt(cost, tour)
-        if min(d2, d3) >= -EPS:
-            break
-        if d2 <= d3:
-            tour[i + 1 : j + 1] = tour[i + 1 : j + 1][::-1]
-        else:
-            seg = tour[si : si + s].copy()
-            anchor = tour[ej]
-            rest = np.concatenate([tour[:si], tour[si + s :]])
-            at = int(np.flatnonzero(rest == anchor)[0]) + 1
-            tour = np.concatenate([rest[:at], seg[::-1] if reverse else seg, rest[at:]])
+    tour = routing_moves.local_search(np.ascontiguousarray(cost, dtype=np.float64), tour, EPS, max_moves)
     return [int(v) for v in tour[1:]]
 
 

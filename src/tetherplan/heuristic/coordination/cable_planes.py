@@ -7,6 +7,13 @@ vehicles whose triangles stay farther apart than the clearance can never
 entangle while they fly those legs (models/tethers.md, 'The sound planning rule'), whatever
 their timing.  Algorithms 6 and 7 ask this question many times about the same
 legs, so answers are cached by (vehicle, from node, to node).
+
+:meth:`CablePlanes.last_conflict` answers "which is the last of these legs of another
+vehicle that this leg may entangle with?" by a scan from the end that stops at the
+first conflict; pairs are filtered by their bounding boxes and the rest get the exact
+distance, in one compiled call
+(:mod:`.tri_distance`, a numba port of :func:`tetherplan.geometry.triangle_distance`,
+which every test here uses), with the answers of :meth:`CablePlanes.legs_conflict`.
 """
 
 from __future__ import annotations
@@ -14,8 +21,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from ...geometry import segment_triangle_distance, triangle_distance
 from ...instance import Instance
+from .tri_distance import last_conflict, segment_triangle_distance, triangle_distance
 
 FloatArray = NDArray[np.float64]
 DEPOT = -1  # node id of a vehicle's own depot
@@ -68,6 +75,26 @@ class CablePlanes:
             self._cache[key] = hit
             self.tests += 1
         return hit
+
+    def triangles(self, k: int, legs: list[tuple[int, int]]) -> FloatArray:
+        """The cable planes ``(d_k, a, b)`` of vehicle ``k``'s legs, shape ``(len(legs), 3, 3)``."""
+        inst = self.instance
+        out = np.empty((len(legs), 3, 3))
+        out[:, 0] = inst.depots[k]
+        for r, (a, b) in enumerate(legs):
+            a, b = min(a, b), max(a, b)  # the vertex order of triangle(*_leg(k, a, b))
+            out[r, 1] = inst.depots[k] if a == DEPOT else inst.targets[a]
+            out[r, 2] = inst.depots[k] if b == DEPOT else inst.targets[b]
+        return out
+
+    def last_conflict(self, k1: int, leg: tuple[int, int], k2: int, others: FloatArray, lowest: int = 0) -> int:
+        """The highest ``c >= lowest`` with ``legs_conflict(k1, *leg, k2, ...)`` for the leg of ``others[c]``, or -1.
+
+        ``others`` holds vehicle ``k2``'s cable planes (:meth:`triangles`); the scan runs from
+        the end and stops at the first conflict, in one compiled call.
+        """
+        self.tests += 1
+        return int(last_conflict(self.triangles(k1, [leg])[0], others, lowest, self.threshold))
 
     def tether_conflicts_leg(self, k1: int, node: int, k2: int, a2: int, b2: int) -> bool:
         """Whether vehicle ``k1`` waiting at ``node`` may touch vehicle ``k2`` flying ``a2 -> b2``."""

@@ -1,9 +1,10 @@
 """Entanglement-free coordination (the paper's Algorithm 5) and its variants.
 
 Starting from relaxed routes (tethers ignored), the schedule is simulated and the
-earliest tether conflict is found exactly (equation 7, through
-:func:`tetherplan.check.first_tether_violation`, which examines every pair of
-concurrent legs and of a leg against a waiting or resting tether).  Each conflict
+earliest tether conflict is found exactly (equation 7, through the checker's
+own pair test, which examines every pair of concurrent legs and of a leg against
+a waiting or resting tether; :class:`.conflicts.ConflictFinder` re-examines only
+the pairs of vehicles that changed).  Each conflict
 is resolved by time scheduling (Algorithm 7), by route modification
 (Algorithm 6), or, in the hybrid, by whichever gives the lower maximum tour time
 (Algorithm 5, lines 14-21; ties go to route modification as in line 17); then
@@ -25,11 +26,12 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
-from ...check import check_plan, first_tether_violation
+from ...check import check_plan
 from ...errors import InstanceError
 from ...instance import Instance
 from ..sequential import sequential_waits
 from .cable_planes import CablePlanes
+from .conflicts import ConflictFinder
 from .move import apply_move, best_insertion, route_modification
 from .schedule import Schedule
 from .wait import apply_wait, node_id, time_scheduling
@@ -93,6 +95,7 @@ def resolve(instance: Instance, routes: list[list[int]], mode: str, params: Reso
     schedule = Schedule.unscheduled(instance, routes)
     out = Resolution(schedule, mode)
     planes = CablePlanes(instance)
+    finder = ConflictFinder(instance)  # the checker's first_tether_violation, incrementally
     costs = [instance.cost_matrix(k) for k in range(instance.m)]
     visited = {schedule.key()}
     start = 0.0
@@ -104,7 +107,7 @@ def resolve(instance: Instance, routes: list[list[int]], mode: str, params: Reso
     yields: dict[tuple[int, int], int] = {}
     priority: list[int] | None = None
     while True:
-        found = first_tether_violation(instance, schedule.to_plan("draft"), start)
+        found = finder.first(schedule, start)
         if found is None:
             break
         out.conflicts += 1
@@ -113,7 +116,7 @@ def resolve(instance: Instance, routes: list[list[int]], mode: str, params: Reso
             break
         i, j = found.vehicles
         t_star = float(found.time)  # type: ignore[arg-type]
-        timings = schedule.timings()
+        timings = finder.timings(schedule)
         wait = time_scheduling(schedule, timings, planes, i, j, t_star, priority)
         move = None
         if mode in ("proposed", "rm"):

@@ -51,16 +51,26 @@ def yield_option(
     first = at_y if moving_y else at_y - 1
     p_legs = [_leg(schedule, p, lp) for lp in range(tp.legs)]
     home_p = (DEPOT, DEPOT)
-    for u in range(min(first, ty.legs - 1), -1, -1):
-        y_legs = [_leg(schedule, y, ly) for ly in range(u, ty.legs)]
-        # p's resting tether at home is a point inside every cable plane of p; if y's
-        # remaining planes touch it, no wait of y behind p can help
-        if any(planes.legs_conflict(y, a, b, p, *home_p) for a, b in y_legs):
+    top = min(first, ty.legs - 1)
+    if top < 0:
+        return None
+    # line 3: the last leg of p (from at_p on) that meets any of y's legs u .. end; each
+    # new u adds one leg of y, so the reach is kept and each leg scans only beyond it.
+    # p's resting tether at home is a point inside every cable plane of p; if y's
+    # remaining planes touch it, no wait of y behind p can help.
+    ahead = planes.triangles(p, p_legs[at_p:])
+    home = planes.triangles(p, [home_p])
+    y_all = [_leg(schedule, y, ly) for ly in range(ty.legs)]
+    reach = -1
+    for ly in range(ty.legs - 1, top, -1):
+        if planes.last_conflict(y, y_all[ly], p, home) >= 0:
             return None
-        late = [
-            lp for lp in range(at_p, tp.legs) if any(planes.legs_conflict(y, a, b, p, *p_legs[lp]) for a, b in y_legs)
-        ]
-        n_pass = max(late) + 1 if late else at_p
+        reach = max(reach, planes.last_conflict(y, y_all[ly], p, ahead, reach + 1))
+    for u in range(top, -1, -1):
+        if planes.last_conflict(y, y_all[u], p, home) >= 0:
+            return None
+        reach = max(reach, planes.last_conflict(y, y_all[u], p, ahead, reach + 1))
+        n_pass = at_p + reach + 1 if reach >= 0 else at_p
         t_pass = float(tp.arrive[n_pass])
         t_dep = float(ty.depart[u])
         wait = t_pass - t_dep

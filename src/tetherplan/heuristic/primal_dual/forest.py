@@ -43,6 +43,7 @@ of its next bound event.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
@@ -149,7 +150,7 @@ class PrimalDualForest:
         self.t = 0.0
         m = self.m
         self.veh = [
-            VehicleGrowth(float(w) * np.asarray(c, dtype=float), p < m - 1, p > 0)
+            VehicleGrowth(np.asarray(c, dtype=float), float(w), p < m - 1, p > 0)
             for p, (c, w) in enumerate(zip(costs, weights, strict=True))
         ]
         self.edge_t = np.full(m, INF)
@@ -186,10 +187,10 @@ class PrimalDualForest:
     # -- one event -------------------------------------------------------------
     def step(self) -> bool:
         """Process the next event (Algorithm 3, one pass of the while loop); False when none is left."""
-        pe = int(np.argmin(self.edge_t))
-        pb = int(np.argmin(self.bound_t))
-        te, tb = self.edge_t[pe], self.bound_t[pb]
-        if not np.isfinite(min(te, tb)):
+        pe = int(self.edge_t.argmin())
+        pb = int(self.bound_t.argmin())
+        te, tb = float(self.edge_t[pe]), float(self.bound_t[pb])
+        if not math.isfinite(min(te, tb)):
             return False
         if self.stop == "covered" and self.covered == self.n:
             return False
@@ -204,6 +205,11 @@ class PrimalDualForest:
             self._bound_event(pb, self.bound_c[pb])
             self.bound_events += 1
         return True
+
+    def release(self) -> None:
+        """Drop the tight-time matrices once the loop has ended (the results do not need them)."""
+        for v in self.veh:
+            v.tm = np.empty((0, 0))
 
     def run(self) -> ForestResult:
         """Run to the end and return the result."""

@@ -2,14 +2,24 @@
 
 Per chain position: the reduced edge costs between its components, the row minima that
 give the next edge event (two components' duals make an edge tight), and the time of
-its next bound event.  :class:`tetherplan.heuristic.primal_dual.forest.PrimalDualForest` owns one
-per vehicle and advances the shared growth parameter to the earliest event of all.
+its next bound event.  :class:`tetherplan.heuristic.primal_dual.forest.PrimalDualForest`
+owns one per vehicle and advances the shared growth parameter to the earliest event of all.
+
+The next edge event is read from a cached minimum per row of the tight-time matrix, not
+from a scan of the whole matrix: a row's entries only grow between two rewrites of that
+row (columns are set to ``inf`` when their vertices change), so a cached minimum is a
+lower bound, and it is exact while the entry it points at is unchanged.  The earliest
+row whose cache is exact is the event; stale rows met on the way are recomputed.  This
+gives the same event (ties: lowest row, then lowest column) as ``argmin`` over the full
+matrix at ``O(N)`` instead of ``O(N^2)`` per event (the loops are compiled, :mod:`.kernels`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
+
+from . import kernels
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -19,11 +29,11 @@ INF = np.inf
 class VehicleGrowth:
     """The growing forest of one vehicle (one chain position)."""
 
-    def __init__(self, wc: FloatArray, has_next: bool, has_prev: bool) -> None:
-        N = wc.shape[0]
+    def __init__(self, cost: FloatArray, weight: float, has_next: bool, has_prev: bool) -> None:
+        N = cost.shape[0]
         n = N - 1
         self.N, self.n = N, n
-        self.wc = wc
+        self.cost, self.weight = cost, float(weight)  # W_p c, formed row by row (no N x N copy)
         self.has_next = has_next
         self.comp = np.arange(N)
         self.size = np.ones(N, dtype=np.int64)
@@ -45,10 +55,14 @@ class VehicleGrowth:
         self.history: list[tuple[IntArray, float]] = []
         self.forest: list[tuple[int, int]] = []
         self.marked = np.zeros(N, dtype=bool)
-        with np.errstate(divide="ignore"):
-            rates = self.act_v[:, None] + self.act_v[None, :]
-            self.tm = np.where(rates > 0, wc / np.where(rates > 0, rates, 1.0), INF)
+        # every vertex but the depot grows at rate 1 at first: pairs of targets meet at W c / 2
+        self.tm = self.weight * cost
+        self.tm /= 2.0
+        self.tm[n, :] = self.weight * cost[n, :]
+        self.tm[:, n] = self.weight * cost[:, n]
         np.fill_diagonal(self.tm, INF)
+        self.row_arg = self.tm.argmin(axis=1).astype(np.int64)
+        self.row_min = self.tm[np.arange(N), self.row_arg]
         self.gap = np.full(N, INF)  # bound-event times per slot, see sync_gap
 
     def update_rows(self, idx: IntArray, same: IntArray, act: float) -> None:
@@ -58,18 +72,25 @@ class VehicleGrowth:
         Invariant: for every pair, the smaller of ``tm[i, j]`` and ``tm[j, i]`` is its
         tight time.  The rows of ``idx`` get the fresh values and their columns INF.
         """
-        a, al = self.act_v, self.alpha
-        slack = self.wc.take(idx, axis=0) - al.take(idx)[:, None] - al
-        # rate 1 + a_j when these grow; else a_j, and no event when both are inactive
-        tt = slack * (1.0 / (1.0 + a)) if act > 0 else slack + np.where(a > 0, 0.0, INF)
-        tt[:, same] = INF
-        self.tm[:, idx] = INF
-        self.tm[idx, :] = tt
+        mask = np.zeros(self.N, dtype=np.bool_)
+        mask[same] = True
+        kernels.update_rows(
+            self.tm,
+            self.row_min,
+            self.row_arg,
+            self.cost,
+            self.weight,
+            self.alpha,
+            self.act_v,
+            np.ascontiguousarray(idx, dtype=np.int64),
+            mask,
+            float(act),
+        )
 
     def next_edge(self) -> tuple[float, int, int]:
-        flat = int(self.tm.argmin())
-        i, j = divmod(flat, self.N)
-        return float(self.tm[i, j]), i, j
+        """The earliest tight time between two components and its edge ``(i, j)`` (module docstring)."""
+        tt, i, j = kernels.next_edge(self.tm, self.row_min, self.row_arg)
+        return float(tt), int(i), int(j)
 
     def sync_gap(self, c: int) -> None:
         """Refresh the bound-event gap of slot ``c`` (finite only for active slots with no active child)."""

@@ -130,6 +130,7 @@ class _Evaluator:
         loop = PrimalDualForest(chain_costs, chain_w, stop=prm.stop, cascade=prm.cascade)  # Algorithm 2
         while loop.step():  # Algorithm 3
             pass
+        loop.release()  # the certificate keeps this loop: free its N x N matrices
         pos = {k: p for p, k in enumerate(order)}
         trees = loop.depot_trees()
         alloc = prune(
