@@ -211,12 +211,15 @@ def test_cli_solve_exact_swept_and_export(tmp_path, capsys) -> None:
     args = ["solve", str(path), "--method", "exact", "--time-step", "0.5", "--conflict-rule", "swept"]
     assert main([*args, "--out", str(out)]) == 0
     printed = capsys.readouterr().out
-    assert "model optimal (delta 0.5, swept rule, model makespan 22.5000); optimum in [19.000000, " in printed
+    # the bracket's lower end is the MDTSP bound, proven to within its relative gap 1e-6 of 19
+    assert "model optimal (delta 0.5, swept rule, model makespan 22.5000); optimum in [" in printed
+    low = float(printed.split("optimum in [")[1].split(",")[0])
+    assert 19.0 * (1 - 1e-6) - 1e-9 <= low <= 19.0 + 1e-9
     plan = read_plan(out)
     stats = json.loads(out.read_text())["stats"]
     assert stats["conflict_rule"] == "swept" and stats["check"] == "ok"
     assert W - 1e-9 <= plan.makespan <= 22.5 + 1e-9
-    assert stats["bracket"][0] == pytest.approx(19.0, rel=1e-6)  # the MDTSP optimum
+    assert stats["bracket"][0] == pytest.approx(19.0, rel=2e-6)  # the MDTSP optimum, to its 1e-6 gap
     assert main(["check", str(path), str(out)]) == 0
     lp = tmp_path / "swept.lp"
     exported = ["export-model", str(path), "--model", "tethered", "--time-step", "1", "--conflict-rule", "swept"]
