@@ -265,7 +265,7 @@ def _cmd_export_model(args: argparse.Namespace) -> int:
     else:
         from .exact.tethered.params import TetheredParams
         from .exact.tethered.solve import export_tethered
-        from .methods.run import warm_plan
+        from .methods.warm import warm_plan
 
         instance.require_distinct_depots("exact")
         if args.horizon is not None and not args.horizon > 0:

@@ -7,8 +7,8 @@ import pytest
 from tetherplan.exact.mdtsp.brute import solve_brute
 from tetherplan.generate import generate_instance
 from tetherplan.heuristic.relaxed import relaxed_routes
+from tetherplan.methods.exact import mdtsp_result
 from tetherplan.methods.registry import solve
-from tetherplan.methods.run import mdtsp_result
 
 
 @pytest.mark.parametrize("solver", ["bp", "cpsat", "highs"])

@@ -18,7 +18,7 @@ from ..check import check_plan
 from ..errors import TetherplanError
 from ..instance import Instance
 from ..plan import Plan
-from . import run
+from . import exact, run
 
 
 class MethodFailure(RuntimeError):
@@ -73,12 +73,12 @@ METHODS: dict[str, Method] = {
         ),
         Method(
             "mdtsp",
-            run.run_mdtsp,
+            exact.run_mdtsp,
             False,
             "exact min-max multi-depot TSP by branch-and-price (--solver bp, default), CP-SAT (cpsat) or a MILP "
             "(highs or any Pyomo solver); starts from relaxed --improve; best plan and bound at the time limit",
         ),
-        Method("mdtsp-cpsat", run.run_mdtsp_cpsat, False, "the same problem with OR-Tools CP-SAT"),
+        Method("mdtsp-cpsat", exact.run_mdtsp_cpsat, False, "the same problem with CP-SAT (mdtsp --solver cpsat)"),
         Method(
             "proposed",
             partial(run.run_coordinated, mode="proposed"),
@@ -94,14 +94,14 @@ METHODS: dict[str, Method] = {
         ),
         Method(
             "exact",
-            run.run_exact,
+            exact.run_exact,
             True,
             "time-indexed MILP with non-crossing tether constraints (HiGHS), re-timed in continuous time; "
             "optimal for the discretised conservative model (--time-step, --time-limit)",
         ),
         Method(
             "bracket",
-            run.run_bracket,
+            exact.run_bracket,
             True,
             "tethered optimum bracketed by MDTSP route sets in order of makespan, each flown, scheduled, "
             "or given to the restricted time-indexed MILP (n <= 18; --time-limit, default 60 s)",
