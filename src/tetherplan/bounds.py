@@ -71,22 +71,15 @@ def mdtsp_lower_bound(
     ``solver``: ``"bp"`` (branch-and-price, from the ``relaxed`` routes and ``lower``), ``"cpsat"``,
     or a Pyomo MILP solver name (``"highs"``).
     """
+    from .exact.engines import solve_with
     from .exact.mdtsp.params import MdtspParams
 
-    if solver == "bp":
-        from .exact.branch_price import solve_branch_price
+    routes = None
+    if solver == "bp":  # the other engines start from their own insertion routes, as before
         from .heuristic.relaxed import relaxed_routes
 
         routes, _ = relaxed_routes(instance)
-        res = solve_branch_price(instance, MdtspParams(time_limit=time_limit), incumbent=routes, lower=lower)
-    elif solver == "cpsat":
-        from .exact.mdtsp.cpsat import solve_cpsat
-
-        res = solve_cpsat(instance, MdtspParams(time_limit=time_limit))
-    else:
-        from .exact.mdtsp.milp import solve_mdtsp
-
-        res = solve_mdtsp(instance, MdtspParams(solver=solver, time_limit=time_limit))
+    res = solve_with(instance, solver, MdtspParams(time_limit=time_limit), start=routes, lower=lower)
     # the proven bound, not the incumbent: "optimal" means proven within the gap (1e-6)
     out = {"value": float(res.lower_bound), "status": res.status, "incumbent": res.makespan, "gap": res.gap}
     return {**out, "engine": res.engine}
@@ -165,16 +158,21 @@ def lower_bounds(
     if flow:
         found["flow"] = flow_lower_bound(instance, time_limit=time_limit)
     if setpart:
-        cheap = max([found["round_trip"]] + [found[k]["value"] for k in ("lp", "dual", "flow") if _usable(found, k)])
+        cheap = _best(found, ("lp", "dual", "flow"))
         found["setpart"] = setpart_lower_bound(instance, lower=cheap, time_limit=time_limit, progress=progress)
     if mdtsp:
-        start = max([found["round_trip"]] + [found[k]["value"] for k in BOUNDS if _usable(found, k)])
+        start = _best(found, BOUNDS)
         found["mdtsp"] = mdtsp_lower_bound(instance, solver=mdtsp_solver, time_limit=time_limit, lower=start)
-    found["best"] = max([found["round_trip"]] + [found[k]["value"] for k in BOUNDS if _usable(found, k)])
+    found["best"] = _best(found, BOUNDS)
     return found
 
 
 BOUNDS = ("lp", "dual", "mdtsp", "flow", "setpart")  # the bounds besides round_trip, each {"value", "status", ...}
+
+
+def _best(found: dict[str, Any], keys: tuple[str, ...]) -> float:
+    """The largest of the round-trip bound and the usable bounds among ``keys``."""
+    return max([found["round_trip"]] + [found[k]["value"] for k in keys if _usable(found, k)])
 
 
 def _usable(found: dict[str, Any], key: str) -> bool:

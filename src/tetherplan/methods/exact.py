@@ -29,24 +29,13 @@ def mdtsp_result(
     ``solver``: ``"bp"`` (branch-and-price, the default), ``"cpsat"`` or a Pyomo MILP solver name
     (``"highs"``: the MILP through highspy).  The time limit covers the start too.
     """
+    from ..exact.engines import solve_with
     from ..exact.mdtsp.params import MdtspParams
 
     start = time.perf_counter()
     routes, _ = relaxed_routes(instance, seed=seed, improve=warm_seconds(time_limit))
     left = None if time_limit is None else max(0.0, time_limit - (time.perf_counter() - start))
-    params = MdtspParams(time_limit=left, seed=seed, solver="highs" if solver in ("bp", "cpsat") else solver)
-    if solver == "bp":
-        from ..exact.branch_price import solve_branch_price
-
-        result = solve_branch_price(instance, params, incumbent=routes)
-    elif solver == "cpsat":
-        from ..exact.mdtsp.cpsat import solve_cpsat
-
-        result = solve_cpsat(instance, params, hint=routes)
-    else:
-        from ..exact.mdtsp.milp import solve_mdtsp
-
-        result = solve_mdtsp(instance, params, incumbent=routes)
+    result = solve_with(instance, solver, MdtspParams(time_limit=left, seed=seed), start=routes)
     return _no_worse_than(instance, result, routes)
 
 
@@ -164,5 +153,6 @@ def run_bracket(
     )
     from dataclasses import replace
 
-    plan = res.to_plan().with_stats(heuristic_makespan=warm.makespan, source_method=res.to_plan().method)
+    found = res.to_plan()
+    plan = found.with_stats(heuristic_makespan=warm.makespan, source_method=found.method)
     return replace(plan, method="bracket")

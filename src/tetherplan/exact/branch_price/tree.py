@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...instance import Instance
+from ..mdtsp.result import route_makespan
 from ..setpart.pricing import feasible_limit
 from ..setpart.search import ColumnSearch
 from .leaf import shortest_route
@@ -126,7 +127,7 @@ def decide(
         failing: list[int] = []
         rounded = rounded_routes(instance, y, node.allow)
         offer(rounded)
-        if _makespan(instance, rounded) <= limit:
+        if route_makespan(instance, rounded) <= limit:
             return Decision("feasible", rounded, nodes)
         if trial.outcome == "feasible":
             routes, failing = integral_routes(instance, sol, y, limit, search.deadline)
@@ -172,7 +173,3 @@ def _leaf(instance: Instance, fixed: NDArray[np.int64], limit: float, deadline: 
             return "infeasible"
         routes.append(found[0])
     return routes
-
-
-def _makespan(instance: Instance, routes: list[list[int]]) -> float:
-    return max(instance.tour_time(k, r) for k, r in enumerate(routes))
