@@ -24,7 +24,7 @@ except ImportError:  # pragma: no cover - depends on the tree
     from tetherplan.exact.brute import solve_brute  # type: ignore[no-redef]
     from tetherplan.exact.cpsat import solve_cpsat  # type: ignore[no-redef]
 
-__all__ = ["cpsat", "csv_rows", "mixed_instance", "solve_brute"]
+__all__ = ["cpsat", "csv_rows", "done_rows", "mixed_instance", "resumable_rows", "solve_brute"]
 
 
 def cpsat(instance: Instance, seconds: float) -> Any:
@@ -77,6 +77,40 @@ def csv_rows(path: str | Path, fields: Sequence[str], seeds: str) -> Iterator[Ca
             fh.flush()
 
         yield write
+        fh.write(f"# loadavg at end: {_loadavg()}\n")
+
+
+def done_rows(path: str | Path) -> list[dict[str, str]]:
+    """The data rows already in ``path`` (none if it does not exist)."""
+    out = Path(path)
+    if not out.exists():
+        return []
+    with out.open(newline="") as fh:
+        return list(csv.DictReader(line for line in fh if not line.startswith("#")))
+
+
+@contextmanager
+def resumable_rows(
+    path: str | Path, fields: Sequence[str], seeds: str
+) -> Iterator[tuple[Callable[[dict[str, Any]], None], list[dict[str, str]]]]:
+    """Like :func:`csv_rows`, but rows already in ``path`` stay: new rows are appended after a
+    ``# resumed`` provenance block, so a stopped run loses nothing and resumes.  Yields the writer
+    and the rows found."""
+    out = Path(path)
+    old = done_rows(out)
+    if not out.exists() or not old:
+        with csv_rows(out, fields, seeds) as write:
+            yield write, []
+        return
+    with out.open("a", newline="") as fh:
+        fh.write("".join(f"# resumed {line[2:]}" for line in header(seeds).splitlines(keepends=True)))
+        writer = csv.DictWriter(fh, fieldnames=list(fields))
+
+        def write(row: dict[str, Any]) -> None:
+            writer.writerow(row)
+            fh.flush()
+
+        yield write, old
         fh.write(f"# loadavg at end: {_loadavg()}\n")
 
 

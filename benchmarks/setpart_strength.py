@@ -11,6 +11,9 @@ Two suites share this script:
         --time-limit 60 --cpsat-time 30 --out results/setpart/strength_mixed.csv
     python benchmarks/setpart_strength.py --suite paper --sizes 50 --vehicles 3 6 10 --seeds 2 \\
         --time-limit 60 --out results/setpart/paper_n50.csv
+
+Rows already in ``--out`` are kept and skipped, so a stopped run resumes where it stopped (new
+rows are appended after a ``# resumed`` provenance block); ``--first-seed`` picks the seeds.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ import argparse
 import time
 from typing import Any
 
-from setpart_common import cpsat, csv_rows, mixed_instance
+from setpart_common import cpsat, mixed_instance, resumable_rows
 
 from tetherplan import generate_instance, solve
 from tetherplan.exact.setpart import setpart_bound
@@ -58,12 +61,18 @@ def main() -> None:
     ap.add_argument(
         "--flow", action="store_true", help="start from the flow bound, run for 20 %% of --time-limit (same budget)"
     )
+    ap.add_argument("--first-seed", type=int, default=0, help="seeds run from here (--seeds of them)")
     ap.add_argument("--out", default="results/setpart/strength_mixed.csv")
     args = ap.parse_args()
-    with csv_rows(args.out, FIELDS, f"0..{args.seeds - 1} per (n, m)") as write:
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    # rows already in --out (same suite, n, m, seed) are kept and not rerun: a stopped run resumes
+    with resumable_rows(args.out, FIELDS, f"{seeds.start}..{seeds.stop - 1} per (n, m)") as (write, old):
+        done = {(r["suite"], r["n"], r["m"], r["seed"]) for r in old}
         for n in args.sizes:
             for m in args.vehicles:
-                for seed in range(args.seeds):
+                for seed in seeds:
+                    if (args.suite, str(n), str(m), str(seed)) in done:
+                        continue
                     inst = mixed_instance(n, m, seed) if args.suite == "mixed" else generate_instance(n, m, seed)
                     plan = solve(inst, "relaxed", improve=args.improve)
                     best, routes = plan.makespan, plan.routes

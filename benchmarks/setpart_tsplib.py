@@ -12,6 +12,8 @@ digit); it is only meaningful where that value's variant matches ours (column
 read then); progress goes to stderr.
 
     python benchmarks/setpart_tsplib.py --time-limit 60 --improve 10 --out results/setpart/tsplib.csv
+    python benchmarks/setpart_tsplib.py --instances eil76 --vehicles 3 --flow --time-limit 900 \\
+        --out results/setpart/tsplib_eil76_m3_long.csv
 """
 
 from __future__ import annotations
@@ -110,10 +112,11 @@ def _matches(row: dict[str, str] | None) -> bool:
     return row is not None and row.get("variant_notes", "").strip().lower().startswith("same variant")
 
 
-def run_case(name: str, m: int, time_limit: float, improve: float) -> dict[str, Any]:
+def run_case(name: str, m: int, time_limit: float, improve: float, flow: bool = False) -> dict[str, Any]:
     inst = read_tsplib(ROOT / "instances" / "tsplib" / f"{name}.tsp", m)
     t0 = time.perf_counter()
-    found = lower_bounds(inst, setpart=True, time_limit=time_limit)
+    # with flow, the set-partitioning search starts from the flow bound (each gets time_limit)
+    found = lower_bounds(inst, setpart=True, flow=flow, time_limit=time_limit)
     sp = found["setpart"]
     t1 = time.perf_counter()
     plan = solve(inst, "relaxed", improve=improve)
@@ -143,6 +146,7 @@ def main() -> None:
     ap.add_argument("--vehicles", nargs="+", type=int, default=VEHICLES)
     ap.add_argument("--time-limit", type=float, default=60.0, help="seconds for the setpart bound (default 60)")
     ap.add_argument("--improve", type=float, default=10.0, help="seconds of relaxed local search (default 10)")
+    ap.add_argument("--flow", action="store_true", help="start the setpart search from the flow bound")
     ap.add_argument("--published", default="results/setpart/tsplib_published.csv")
     ap.add_argument("--out", default="results/setpart/tsplib.csv")
     args = ap.parse_args()
@@ -163,7 +167,7 @@ def _cases(args: argparse.Namespace) -> list[dict[str, Any]]:
     done: list[dict[str, Any]] = []
     for name in args.instances:
         for m in args.vehicles:
-            row = run_case(name, m, args.time_limit, args.improve)
+            row = run_case(name, m, args.time_limit, args.improve, args.flow)
             print(
                 f"{name} m={m}: bound {row['setpart_bound']:.2f} ({row['setpart_status']}, {row['setpart_s']:.0f} s), "
                 f"plan {row['best_plan']:.2f}",

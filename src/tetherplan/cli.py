@@ -128,6 +128,8 @@ def _cmd_solve(args: argparse.Namespace) -> int:
         options["time_step"] = args.time_step
     if args.conflict_rule is not None:
         options["conflict_rule"] = args.conflict_rule
+    if args.no_race:
+        options["race"] = False
     plan = solve(instance, args.method, seed=args.seed, time_limit=args.time_limit, **options)
     write_plan(args.out, plan)
     if args.json:
@@ -380,6 +382,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--conflict-rule",
         choices=CONFLICT_RULES,
         help="non-crossing rule of --method exact: region (whole legs, default) or swept (per slot, sharper)",
+    )
+    p.add_argument(
+        "--no-race",
+        action="store_true",
+        help="mdtsp with --time-limit: do not run relaxed --improve beside the engine in a second process",
     )
     p.set_defaults(func=_cmd_solve)
 

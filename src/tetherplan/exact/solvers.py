@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 from ..errors import TetherplanError
@@ -39,7 +40,17 @@ def solve_milp(
     rel_gap: float | None = None,
     options: dict[str, Any] | None = None,
 ) -> Any:
-    """Solve without loading values or raising on a non-optimal end; the caller reads the status."""
+    """Solve without loading values or raising on a non-optimal end; the caller reads the status.
+
+    A persistent solver (HiGHS) is given the model first, and the time that takes is charged to
+    ``time_limit``: at n = 50 loading the MDTSP model into HiGHS takes about 0.6 s, which the
+    solver's own limit does not see.
+    """
+    if time_limit is not None and getattr(opt, "is_persistent", lambda: False)():
+        tick = time.perf_counter()
+        if getattr(opt, "_model", None) is not model:
+            opt.set_instance(model)
+        time_limit = max(0.0, time_limit - (time.perf_counter() - tick))
     kwargs: dict[str, Any] = {"solver_options": options} if options is not None else {}
     if rel_gap is not None:
         kwargs["rel_gap"] = rel_gap

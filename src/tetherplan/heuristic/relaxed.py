@@ -9,8 +9,14 @@ from typing import Any
 from ..instance import Instance
 
 
-def relaxed_routes(instance: Instance, *, seed: int = 0, improve: float | None = None) -> tuple[list[list[int]], dict]:
-    """Primal-dual routes (tethers ignored), optionally improved for ``improve`` seconds."""
+def relaxed_routes(
+    instance: Instance, *, seed: int = 0, improve: float | None = None, deadline: float | None = None
+) -> tuple[list[list[int]], dict]:
+    """Primal-dual routes (tethers ignored), optionally improved for ``improve`` seconds.
+
+    ``deadline`` (a ``time.perf_counter()`` value) ends the local search earlier if it comes first,
+    so a caller with a wall-clock budget can charge the construction to it.
+    """
     from .primal_dual.solve import solve_primal_dual
     from .routing import route
 
@@ -24,6 +30,8 @@ def relaxed_routes(instance: Instance, *, seed: int = 0, improve: float | None =
         "pd_events": pd.events,
         "relaxed_s": time.perf_counter() - start,
     }
+    if improve and deadline is not None:
+        improve = max(0.0, min(improve, deadline - time.perf_counter()))
     if improve:
         from .search.ils import ImproveParams, improve_routes
 

@@ -16,40 +16,65 @@ if TYPE_CHECKING:
     from ..exact.mdtsp.result import MdtspResult
 
 
-def run_mdtsp(instance: Instance, *, seed: int = 0, time_limit: float | None = None, solver: str = "bp") -> Plan:
+def run_mdtsp(
+    instance: Instance, *, seed: int = 0, time_limit: float | None = None, solver: str = "bp", race: bool = True
+) -> Plan:
     """The exact min-max MDTSP (:func:`mdtsp_result`) as a plan."""
-    return mdtsp_result(instance, seed=seed, time_limit=time_limit, solver=solver).to_plan(instance, method="mdtsp")
+    result = mdtsp_result(instance, seed=seed, time_limit=time_limit, solver=solver, race=race)
+    return result.to_plan(instance, method="mdtsp")
 
 
 def mdtsp_result(
-    instance: Instance, *, seed: int = 0, time_limit: float | None = None, solver: str = "bp"
+    instance: Instance, *, seed: int = 0, time_limit: float | None = None, solver: str = "bp", race: bool = True
 ) -> MdtspResult:
     """The exact min-max MDTSP, started from ``relaxed --improve`` run for :func:`warm_seconds`.
 
     ``solver``: ``"bp"`` (branch-and-price, the default), ``"cpsat"`` or a Pyomo MILP solver name
-    (``"highs"``: the MILP through highspy).  The time limit covers the start too.
+    (``"highs"``: the MILP through highspy).  The time limit covers the start and the engine's
+    import too.  With a time limit and ``race``, ``relaxed --improve`` runs beside the engine in a
+    second process until the limit (:func:`~tetherplan.methods.race.start_race`), and the
+    shorter plan is returned with the engine's bound, so the run is never worse than that
+    heuristic given the same seconds (``extra["source"]`` says whose plan it is).
     """
-    from ..exact.engines import solve_with
+    from ..exact.engines import engine
     from ..exact.mdtsp.params import MdtspParams
+    from .race import start_race
 
     start = time.perf_counter()
-    routes, _ = relaxed_routes(instance, seed=seed, improve=warm_seconds(time_limit))
-    left = None if time_limit is None else max(0.0, time_limit - (time.perf_counter() - start))
-    result = solve_with(instance, solver, MdtspParams(time_limit=left, seed=seed), start=routes)
-    return _no_worse_than(instance, result, routes)
+    rival = None
+    if time_limit is not None and race and time_limit > 0:
+        rival = start_race(instance, seed=seed, deadline=start + time_limit)
+    try:
+        solve = engine(solver)  # imports Pyomo or OR-Tools: charged to the limit
+        routes, _ = relaxed_routes(instance, seed=seed, improve=warm_seconds(time_limit))
+        left = None if time_limit is None else max(0.0, time_limit - (time.perf_counter() - start))
+        found = solve(instance, MdtspParams(time_limit=left, seed=seed), routes, None)
+        result = _no_worse_than(instance, found, routes)
+        if rival is not None:
+            # a proven optimum needs no rival; otherwise wait for it until the deadline
+            raced = None if result.status == "optimal" else rival.routes()
+            if raced is not None:
+                result = _no_worse_than(instance, result, raced, source="race")
+    finally:
+        if rival is not None:
+            rival.stop()
+    return result
 
 
-def _no_worse_than(instance: Instance, result: MdtspResult, routes: list[list[int]]) -> MdtspResult:
-    """``result`` with the start's ``routes`` when the engine returned none or longer ones (an engine
-    that only takes a hint, CP-SAT, may end its time with neither); its proven bound is kept."""
+def _no_worse_than(
+    instance: Instance, result: MdtspResult, routes: list[list[int]], *, source: str = "start"
+) -> MdtspResult:
+    """``result`` with ``routes`` (the start's, or the race's) when the engine returned none or
+    longer ones (an engine that only takes a hint, CP-SAT, may end its time with neither); its
+    proven bound is kept.  ``extra["source"]`` names the plan's origin: ``engine``, ``start``, ``race``."""
     from dataclasses import replace
 
     from ..exact.mdtsp.result import relative_gap, route_makespan
 
     start = route_makespan(instance, routes)
     if result.makespan is not None and result.makespan <= start:
-        return result
-    extra = {**result.extra, "returned_start": True}
+        return result if "source" in result.extra else replace(result, extra={**result.extra, "source": "engine"})
+    extra = {**result.extra, "source": source}
     status = "optimal" if result.lower_bound >= start * (1 - 1e-6) else result.status
     if status == "no_solution":
         status = "time_limit"
@@ -57,9 +82,10 @@ def _no_worse_than(instance: Instance, result: MdtspResult, routes: list[list[in
     return replace(result, routes=routes, makespan=start, gap=gap, status=status, extra=extra)
 
 
-def run_mdtsp_cpsat(instance: Instance, *, seed: int = 0, time_limit: float | None = None) -> Plan:
+def run_mdtsp_cpsat(instance: Instance, *, seed: int = 0, time_limit: float | None = None, race: bool = True) -> Plan:
     """``mdtsp --solver cpsat`` under its own name."""
-    return mdtsp_result(instance, seed=seed, time_limit=time_limit, solver="cpsat").to_plan(instance, "mdtsp-cpsat")
+    result = mdtsp_result(instance, seed=seed, time_limit=time_limit, solver="cpsat", race=race)
+    return result.to_plan(instance, "mdtsp-cpsat")
 
 
 def run_exact(

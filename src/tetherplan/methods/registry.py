@@ -76,7 +76,8 @@ METHODS: dict[str, Method] = {
             exact.run_mdtsp,
             False,
             "exact min-max multi-depot TSP by branch-and-price (--solver bp, default), CP-SAT (cpsat) or a MILP "
-            "(highs or any Pyomo solver); starts from relaxed --improve; best plan and bound at the time limit",
+            "(highs or any Pyomo solver); starts from relaxed --improve, which with --time-limit also runs beside "
+            "the engine in a second process (--no-race: off); best plan and bound at the time limit",
         ),
         Method("mdtsp-cpsat", exact.run_mdtsp_cpsat, False, "the same problem with CP-SAT (mdtsp --solver cpsat)"),
         Method(

@@ -1,0 +1,76 @@
+"""The heuristic raced beside the MDTSP engines: it returns valid routes by its deadline, failures
+leave the engine's plan, and a time-limited ``mdtsp`` is never worse than the race's routes."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from tetherplan.check import check_plan
+from tetherplan.exact.mdtsp.result import route_makespan
+from tetherplan.generate import generate_instance
+from tetherplan.heuristic.relaxed import relaxed_routes
+from tetherplan.methods import race as race_module
+from tetherplan.methods.exact import mdtsp_result
+from tetherplan.methods.race import HeuristicRace
+from tetherplan.plan import Plan
+
+
+def test_the_race_returns_checked_routes_no_worse_than_the_construction() -> None:
+    inst = generate_instance(15, 3, 2)
+    got = HeuristicRace(inst, seed=4, deadline=time.perf_counter() + 1.0).routes()
+    assert got is not None
+    assert check_plan(inst, Plan.from_routes(inst, got, method="race"), tethers=False).ok
+    built, _ = relaxed_routes(inst, seed=4)
+    assert route_makespan(inst, got) <= route_makespan(inst, built) + 1e-9  # local search never worsens
+
+
+def test_a_past_deadline_still_gives_the_construction() -> None:
+    inst = generate_instance(10, 2, 0)
+    got = HeuristicRace(inst, seed=0, deadline=time.perf_counter()).routes()
+    built, _ = relaxed_routes(inst, seed=0)
+    assert got is not None and route_makespan(inst, got) <= route_makespan(inst, built) + 1e-9
+
+
+def test_a_failing_race_gives_none_and_the_engine_plan_stands(monkeypatch: pytest.MonkeyPatch) -> None:
+    def broken(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(race_module, "relaxed_routes", broken)  # the forked child sees the patch
+    inst = generate_instance(12, 3, 1)
+    assert HeuristicRace(inst, seed=0, deadline=time.perf_counter() + 0.5).routes() is None
+    res = mdtsp_result(inst, time_limit=0.5, solver="highs")
+    assert res.routes is not None and res.extra["source"] in ("engine", "start")
+
+
+@pytest.mark.parametrize("solver", ["bp", "highs"])
+def test_a_time_limited_run_is_no_worse_than_its_race(solver: str) -> None:
+    inst = generate_instance(25, 3, 0)
+    res = mdtsp_result(inst, time_limit=1.5, solver=solver, seed=1)
+    raced = HeuristicRace(inst, seed=1, deadline=time.perf_counter() + 1.5).routes()
+    assert res.makespan is not None and raced is not None
+    # the race is deterministic in its seed up to where its clock stops it; allow that slack
+    assert res.makespan <= route_makespan(inst, raced) * 1.02
+    assert res.extra["source"] in ("engine", "start", "race")
+    assert res.lower_bound <= res.makespan * (1 + 1e-9)
+
+
+def test_without_race_or_limit_no_child_runs(monkeypatch: pytest.MonkeyPatch) -> None:
+    def forbidden(*args: object, **kwargs: object) -> None:
+        raise AssertionError("no race expected")
+
+    monkeypatch.setattr(race_module, "start_race", forbidden)
+    inst = generate_instance(8, 2, 0)
+    assert mdtsp_result(inst, time_limit=2.0, race=False).status == "optimal"
+    assert mdtsp_result(inst).status == "optimal"
+
+
+def test_a_daemonic_process_runs_no_race(monkeypatch: pytest.MonkeyPatch) -> None:
+    class Daemon:
+        daemon = True
+
+    monkeypatch.setattr(race_module.mp, "current_process", lambda: Daemon())
+    inst = generate_instance(8, 2, 0)
+    assert race_module.start_race(inst, seed=0, deadline=time.perf_counter() + 1.0) is None
+    assert mdtsp_result(inst, time_limit=2.0).status == "optimal"
