@@ -61,6 +61,9 @@ def main() -> None:
     ap.add_argument(
         "--flow", action="store_true", help="start from the flow bound, run for 20 %% of --time-limit (same budget)"
     )
+    ap.add_argument(
+        "--flow-time", type=float, help="seconds of the flow bound within --time-limit (default: 20 %% of it)"
+    )
     ap.add_argument("--first-seed", type=int, default=0, help="seeds run from here (--seeds of them)")
     ap.add_argument("--out", default="results/setpart/strength_mixed.csv")
     args = ap.parse_args()
@@ -91,7 +94,8 @@ def main() -> None:
                     if args.flow:
                         from tetherplan.exact.flow import flow_bound
 
-                        lower = flow_bound(inst, time_limit=0.2 * args.time_limit).value
+                        flow_s = args.flow_time if args.flow_time is not None else 0.2 * args.time_limit
+                        lower = flow_bound(inst, time_limit=flow_s).value
                         row["flow"] = f"{lower:.9g}"
                     left = args.time_limit - (time.perf_counter() - t0)
                     b = setpart_bound(inst, lower=lower, upper=best, routes=routes, time_limit=left)

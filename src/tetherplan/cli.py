@@ -386,7 +386,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--no-race",
         action="store_true",
-        help="mdtsp with --time-limit: do not run relaxed --improve beside the engine in a second process",
+        help="mdtsp, exact, bracket with --time-limit: no heuristic (relaxed --improve, or improved) "
+        "beside them in a second process",
     )
     p.set_defaults(func=_cmd_solve)
 

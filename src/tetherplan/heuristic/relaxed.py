@@ -33,9 +33,18 @@ def relaxed_routes(
     if improve and deadline is not None:
         improve = max(0.0, min(improve, deadline - time.perf_counter()))
     if improve:
-        from .search.ils import ImproveParams, improve_routes
-
-        res = improve_routes(instance, routes, ImproveParams(iterations=10**9, time_limit=improve, seed=seed))
-        routes = [list(r) for r in res.routes]
-        stats.update(improve_s=res.seconds, improve_rounds=res.rounds, makespan_before_improve=res.initial_makespan)
+        routes = improve_relaxed(instance, routes, seed=seed, seconds=improve, stats=stats)
     return routes, stats
+
+
+def improve_relaxed(
+    instance: Instance, routes: list[list[int]], *, seed: int, seconds: float, stats: dict | None = None
+) -> list[list[int]]:
+    """The local search of ``relaxed --improve`` on ``routes`` for ``seconds``: what
+    :func:`relaxed_routes` does after its construction (same seed, same moves)."""
+    from .search.ils import ImproveParams, improve_routes
+
+    res = improve_routes(instance, routes, ImproveParams(iterations=10**9, time_limit=seconds, seed=seed))
+    if stats is not None:
+        stats.update(improve_s=res.seconds, improve_rounds=res.rounds, makespan_before_improve=res.initial_makespan)
+    return [list(r) for r in res.routes]

@@ -7,13 +7,15 @@ from __future__ import annotations
 import time
 from typing import TYPE_CHECKING
 
-from ..heuristic.relaxed import relaxed_routes
+from ..heuristic.relaxed import improve_relaxed, relaxed_routes
 from ..instance import Instance
 from ..plan import Plan
 from .warm import warm_plan, warm_seconds
 
 if TYPE_CHECKING:
     from ..exact.mdtsp.result import MdtspResult
+    from ..exact.tethered.params import TetheredParams
+    from .race import ImprovedRace
 
 
 def run_mdtsp(
@@ -41,18 +43,21 @@ def mdtsp_result(
     from .race import start_race
 
     start = time.perf_counter()
+    routes, _ = relaxed_routes(instance, seed=seed)  # the construction of relaxed --improve
     rival = None
     if time_limit is not None and race and time_limit > 0:
-        rival = start_race(instance, seed=seed, deadline=start + time_limit)
+        rival = start_race(instance, seed=seed, deadline=start + time_limit, routes=routes)
     try:
         solve = engine(solver)  # imports Pyomo or OR-Tools: charged to the limit
-        routes, _ = relaxed_routes(instance, seed=seed, improve=warm_seconds(time_limit))
+        warm = warm_seconds(time_limit)
+        if warm:  # the start: the same search for a share of the limit
+            routes = improve_relaxed(instance, routes, seed=seed, seconds=warm)
         left = None if time_limit is None else max(0.0, time_limit - (time.perf_counter() - start))
         found = solve(instance, MdtspParams(time_limit=left, seed=seed), routes, None)
         result = _no_worse_than(instance, found, routes)
         if rival is not None:
             # a proven optimum needs no rival; otherwise wait for it until the deadline
-            raced = None if result.status == "optimal" else rival.routes()
+            raced = None if result.status == "optimal" else rival.result()
             if raced is not None:
                 result = _no_worse_than(instance, result, raced, source="race")
     finally:
@@ -98,6 +103,7 @@ def run_exact(
     improve: float | None = None,
     conflict_rule: str = "region",
     tie_break: float | None = 10.0,
+    race: bool = True,
 ) -> Plan:
     """The time-indexed tethered MILP, warm-started by ``improved``, cut by the MDTSP bound.
 
@@ -107,18 +113,36 @@ def run_exact(
     model optimum is proven, on the optimal schedule that ends earliest in continuous time
     (``None``: off); see :func:`tetherplan.exact.tethered.solve.solve_tethered`.
     """
-    from dataclasses import replace
-
     from ..errors import TetherplanError
-    from ..exact.branch_price import solve_branch_price
-    from ..exact.mdtsp.params import MdtspParams
     from ..exact.tethered.params import TetheredParams
-    from ..exact.tethered.solve import solve_tethered_cascade
+    from .race import ImprovedRace
 
     if not time_step > 0:
         raise TetherplanError(f"--time-step must be positive, got {time_step}")
     params = TetheredParams(time_step=time_step, seed=seed, rule=conflict_rule, tie_break=tie_break)  # checked early
     start = time.perf_counter()
+    with ImprovedRace(instance, seed=seed, time_limit=time_limit if race else None, start=start) as rival:
+        return _exact(instance, params, seed, time_limit, levels, improve, start, rival)
+
+
+def _exact(
+    instance: Instance,
+    params: TetheredParams,
+    seed: int,
+    time_limit: float | None,
+    levels: int,
+    improve: float | None,
+    start: float,
+    rival: ImprovedRace,
+) -> Plan:
+    """:func:`run_exact` after its checks, with its rival (if any) running."""
+    from dataclasses import replace
+
+    from ..errors import TetherplanError
+    from ..exact.branch_price import solve_branch_price
+    from ..exact.mdtsp.params import MdtspParams
+    from ..exact.tethered.solve import solve_tethered_cascade
+
     warm = warm_plan(instance, seed=seed, improve=improve, time_limit=time_limit)
     # the MDTSP bound by branch-and-price from the warm plan's routes (tethers ignored: still a plan)
     share = None if time_limit is None else max(1.0, 0.2 * time_limit)
@@ -129,14 +153,16 @@ def run_exact(
     )
     if res.plan is None:
         raise TetherplanError(f"the tethered MILP found no plan ({res.status}) within its limits")
-    upper = min(res.plan.makespan, warm.makespan)
-    return res.plan.with_stats(
+    plan, source = rival.better(res.plan, closed=res.plan.makespan <= lb.lower_bound * (1 + 1e-9))
+    upper = min(plan.makespan, warm.makespan)
+    return replace(plan, method="exact").with_stats(
+        source=source,
         status=res.status,
         model_makespan=res.model_makespan,
         model_bound=res.model_bound,
         model_gap=res.gap,
-        time_step=time_step,
-        conflict_rule=conflict_rule,
+        time_step=params.time_step,
+        conflict_rule=params.rule,
         mdtsp_lower_bound=lb.lower_bound,
         mdtsp_status=lb.status,
         heuristic_makespan=warm.makespan,
@@ -152,13 +178,16 @@ def run_bracket(
     time_limit: float | None = None,
     time_step: float = 0.25,
     improve: float | None = None,
+    race: bool = True,
 ) -> Plan:
     """The tethered optimum bracketed by MDTSP route sets in order of makespan (n <= 18;
     :func:`tetherplan.exact.tethered.bracket.tethered_bracket`), from the :func:`warm_plan`.
 
     Each route set is flown at full speed, then scheduled by time scheduling (Algorithm 7) and
     by the hybrid with refinement, then by the restricted time-indexed MILP; ``stats`` holds the
-    bracket ``[lower, upper]`` and its status.
+    bracket ``[lower, upper]`` and its status.  With ``race``, the anytime ``improved`` runs beside
+    it for the whole limit (:class:`~tetherplan.methods.race.ImprovedRace`); a shorter plan of
+    it lowers the upper end.
     """
     from ..exact.tethered.bracket import tethered_bracket
     from ..heuristic.coordination.refine import RefineParams, refine, shorten_waits
@@ -170,15 +199,31 @@ def run_bracket(
     def hybrid(inst: Instance, routes: list[list[int]]) -> Plan:
         return refine(inst, coordinate(inst, routes, "proposed").schedule, RefineParams())[0].to_plan("improved")
 
-    limit = 60.0 if time_limit is None else time_limit
-    start = time.perf_counter()
-    warm = warm_plan(instance, seed=seed, improve=improve, time_limit=limit)
-    left = max(0.0, limit - (time.perf_counter() - start))
-    res = tethered_bracket(
-        instance, incumbent=warm, time_limit=left, time_step=time_step, schedulers=(time_scheduling, hybrid), seed=seed
-    )
     from dataclasses import replace
 
+    from ..exact.tethered.bracket_result import SETTLED_TOL
+    from .race import ImprovedRace
+
+    limit = 60.0 if time_limit is None else time_limit
+    start = time.perf_counter()
+    with ImprovedRace(instance, seed=seed, time_limit=limit if race else None, start=start) as rival:
+        warm = warm_plan(instance, seed=seed, improve=improve, time_limit=limit)
+        left = max(0.0, limit - (time.perf_counter() - start))
+        res = tethered_bracket(
+            instance,
+            incumbent=warm,
+            time_limit=left,
+            time_step=time_step,
+            schedulers=(time_scheduling, hybrid),
+            seed=seed,
+        )
+        source = "method"
+        if res.plan is not None:
+            best, source = rival.better(res.plan, closed=res.status == "optimal")
+            if source == "race":  # a shorter plan: the upper end drops, the lower end stays proven
+                lower = min(res.lower, best.makespan)
+                status = "optimal" if lower >= best.makespan * (1 - SETTLED_TOL) else res.status
+                res = replace(res, plan=best, upper=best.makespan, lower=lower, status=status)
     found = res.to_plan()
-    plan = found.with_stats(heuristic_makespan=warm.makespan, source_method=found.method)
+    plan = found.with_stats(heuristic_makespan=warm.makespan, source_method=found.method, source=source)
     return replace(plan, method="bracket")
