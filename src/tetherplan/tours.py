@@ -63,13 +63,26 @@ def cheapest_insertion(cost: FloatArray, start: int, order: Order, extra: Sequen
 def nearest_neighbour(cost: FloatArray, start: int, nodes: Sequence[int]) -> list[int]:
     """Visit ``nodes`` from ``start`` always going next to the nearest unvisited one (ties: lowest index)."""
     left = np.array(sorted(int(v) for v in nodes), dtype=np.int64)
-    order: list[int] = []
+    if len(left) == 0:
+        return []
+    return [int(v) for v in _nearest_order(np.ascontiguousarray(cost, dtype=np.float64), int(start), left)]
+
+
+@njit(cache=True)
+def _nearest_order(cost: FloatArray, start: int, left: IntArray) -> IntArray:  # pragma: no cover - compiled
+    """The loop of :func:`nearest_neighbour` over the sorted ``left`` (compiled; the first of equal costs wins)."""
+    size = left.shape[0]
+    used = np.zeros(size, dtype=np.bool_)
+    order = np.empty(size, dtype=np.int64)
     here = start
-    while len(left):
-        i = int(np.argmin(cost[here, left]))
-        here = int(left[i])
-        order.append(here)
-        left = np.delete(left, i)
+    for step in range(size):
+        best, arg = np.inf, -1
+        for q in range(size):
+            if not used[q] and (arg < 0 or cost[here, left[q]] < best):
+                best, arg = cost[here, left[q]], q
+        used[arg] = True
+        here = left[arg]
+        order[step] = here
     return order
 
 

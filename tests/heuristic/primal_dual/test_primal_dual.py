@@ -178,7 +178,7 @@ def test_termination_and_coverage(n: int, m: int, seed: int) -> None:
         assert all(len(f) <= n for f in res.forests)
         covered = frozenset().union(*res.depot_trees)
         assert covered == frozenset(range(n))  # every target reaches some depot
-        assert not any(np.any(v.act[v.alive] > 0) for v in loop.veh)  # nothing left active
+        assert not np.any(loop.state.act[loop.state.alive] > 0)  # nothing left active
 
 
 # -- the dual bound against the enumerated LP and brute force ------------------------

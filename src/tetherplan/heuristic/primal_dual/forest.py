@@ -38,12 +38,12 @@ Implementation: time ``t`` is global; every dual is an affine function of ``t``
 between events (``dual(v) = alpha_v + a_v t``), so an event costs only the update of
 the vehicles it touches.  Each vehicle keeps the absolute time at which every edge
 between two components becomes tight, with a row minimum per vertex, and the time
-of its next bound event.
+of its next bound event.  The events run as compiled code over flat arrays
+(:mod:`.loop`); this class holds that state and reads the results from it.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
@@ -51,11 +51,9 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from .growth import VehicleGrowth
+from . import loop
 
 FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
-INF = np.inf
 StopRule = Literal["inactive", "covered"]
 
 
@@ -109,16 +107,20 @@ def max_events(n: int, m: int) -> int:
 
 
 class PrimalDualForest:
-    """The main loop of Algorithm 3, one event per :meth:`step`.
+    """The main loop of Algorithm 3, one event per :meth:`step` (compiled: :mod:`.loop`).
 
     Parameters
     ----------
-    costs : sequence of ndarray, shape (n+1, n+1)
-        ``cost^p`` of each vehicle in chain order; node ``n`` is that vehicle's depot.
+    costs : sequence of ndarray, shape (n+1, n+1), or CostStack
+        ``cost^p`` of each vehicle in chain order (node ``n`` is that vehicle's depot), or,
+        with ``layers``, a :class:`.loop.CostStack` (built once, :func:`.loop.cost_stack`) of
+        which position ``p`` uses matrix ``layers[p]``.
     weights : sequence of float
         ``W_p`` in chain order, positive.
     stop : {"inactive", "covered"}, cascade : bool
         See :func:`grow_forests`.
+    layers : sequence of int, optional
+        The matrix of each chain position (default: position ``p`` uses ``costs[p]``).
 
     Examples
     --------
@@ -129,263 +131,121 @@ class PrimalDualForest:
 
     def __init__(
         self,
-        costs: Sequence[FloatArray],
+        costs: Sequence[FloatArray] | loop.CostStack,
         weights: Sequence[float],
         *,
         stop: StopRule = "inactive",
         cascade: bool = False,
+        layers: Sequence[int] | None = None,
     ) -> None:
         if stop not in ("inactive", "covered"):
             raise ValueError(f"unknown stop rule {stop!r}")
         self.stop = stop
         self.cascade = cascade
-        if len(costs) != len(weights) or len(costs) == 0:
+        stack = costs if isinstance(costs, loop.CostStack) else loop.cost_stack(costs)
+        count = stack.cost.shape[0]
+        chain = list(range(count)) if layers is None else [int(x) for x in layers]
+        if len(chain) != len(weights) or len(chain) == 0 or any(not 0 <= x < count for x in chain):
             raise ValueError("one weight per cost matrix is needed")
         if any(w <= 0 or not np.isfinite(w) for w in weights):
             raise ValueError("weights must be positive and finite")
-        self.m = len(costs)
-        self.N = int(costs[0].shape[0])
+        self.m = len(chain)
+        self.N = int(stack.cost.shape[1])
         self.n = self.N - 1
         self.weights = tuple(float(w) for w in weights)
-        self.t = 0.0
-        m = self.m
-        self.veh = [
-            VehicleGrowth(np.asarray(c, dtype=float), float(w), p < m - 1, p > 0)
-            for p, (c, w) in enumerate(zip(costs, weights, strict=True))
-        ]
-        self.edge_t = np.full(m, INF)
-        self.edge_ij = [(0, 0)] * m
-        self.bound_t = np.full(m, INF)
-        self.bound_c = [-1] * m
-        for p in range(m):
-            self._refresh_edge(p)
-            self._refresh_bound(p)
-        self.edge_events = 0
-        self.bound_events = 0
-        self.limit = max_events(self.n, m)
-        self.cover = np.zeros(self.N, dtype=np.int64)  # depots whose tree holds each target
-        self.covered = 0
+        self.limit = max_events(self.n, self.m)
+        self.state = loop.new_state(stack, np.array(chain, dtype=np.int64), np.array(self.weights))
 
-    # -- caches ---------------------------------------------------------------
-    def _refresh_edge(self, p: int) -> None:
-        tt, i, j = self.veh[p].next_edge()
-        self.edge_t[p] = tt
-        self.edge_ij[p] = (i, j)
+    @property
+    def t(self) -> float:
+        """The growth parameter (time) now."""
+        return float(self.state.clock[0])
 
-    def _refresh_bound(self, p: int) -> None:
-        if p < 0 or p >= self.m - 1:
-            return
-        tt, c = self.veh[p].next_bound()
-        self.bound_t[p] = tt
-        self.bound_c[p] = c
+    @property
+    def edge_events(self) -> int:
+        """Edge events processed so far."""
+        return int(self.state.counts[loop.EDGE_EVENTS])
+
+    @property
+    def bound_events(self) -> int:
+        """Bound events processed so far."""
+        return int(self.state.counts[loop.BOUND_EVENTS])
 
     @property
     def events(self) -> int:
         """Events processed so far."""
         return self.edge_events + self.bound_events
 
-    # -- one event -------------------------------------------------------------
+    # -- events ----------------------------------------------------------------
+    def _advance(self, max_steps: int) -> int:
+        done = loop.advance(self.state, max_steps, self.stop == "covered", self.cascade, self.limit)
+        if done == loop.OVERFLOW:
+            raise RuntimeError(f"primal-dual main loop exceeded its {self.limit} events (a bug)")
+        return int(done)
+
     def step(self) -> bool:
         """Process the next event (Algorithm 3, one pass of the while loop); False when none is left."""
-        pe = int(self.edge_t.argmin())
-        pb = int(self.bound_t.argmin())
-        te, tb = float(self.edge_t[pe]), float(self.bound_t[pb])
-        if not math.isfinite(min(te, tb)):
-            return False
-        if self.stop == "covered" and self.covered == self.n:
-            return False
-        if self.events >= self.limit:
-            raise RuntimeError(f"primal-dual main loop exceeded its {self.limit} events (a bug)")
-        if te <= tb:
-            self.t = max(self.t, float(te))  # line 9: eps_min = eps1
-            self._edge_event(pe, *self.edge_ij[pe])
-            self.edge_events += 1
-        else:
-            self.t = max(self.t, float(tb))  # line 9: eps_min = eps2
-            self._bound_event(pb, self.bound_c[pb])
-            self.bound_events += 1
-        return True
+        return self._advance(1) == 1
 
-    def release(self) -> None:
-        """Drop the tight-time matrices once the loop has ended (the results do not need them)."""
-        for v in self.veh:
-            v.tm = np.empty((0, 0))
+    def finish(self) -> int:
+        """Process every remaining event in one compiled call; return how many there were."""
+        return self._advance(self.limit + 1)
 
     def run(self) -> ForestResult:
         """Run to the end and return the result."""
-        while self.step():
-            pass
+        self.finish()
         return self.result()
 
-    def _deactivate(self, p: int, slots: Sequence[int]) -> None:
-        """Stop the growth of active components ``slots`` of vehicle ``p`` at the current time."""
-        v, t = self.veh[p], self.t
-        mems = []
-        for c in slots:
-            if v.act[c] == 0:
-                continue
-            v.y0[c] += t
-            v.c0[c] += t
-            v.act[c] = 0.0
-            v.sync_gap(c)
-            if p > 0 and v.par[c] >= 0:
-                self.veh[p - 1].change_rate(int(v.par[c]), -1.0, t)
-            mem = v.members[c]
-            v.alpha[mem] += t
-            v.act_v[mem] = 0.0
-            mems.append(mem)
-        if not mems:
-            return
-        for mem in mems:  # after all activities changed, so that every pair is fresh
-            v.update_rows(mem, mem, 0.0)
-        self._refresh_edge(p)
-        self._refresh_bound(p)
-        self._refresh_bound(p - 1)
-
-    def _bound_event(self, p: int, c: int) -> None:
-        # line 34: the component stops growing; its vertices are marked
-        v = self.veh[p]
-        v.marked[v.members[c]] = True
-        self._deactivate(p, [c])
-
-    def _edge_event(self, p: int, i: int, j: int) -> None:
-        v, t, n = self.veh[p], self.t, self.n
-        a, b = int(v.comp[i]), int(v.comp[j])
-        v.forest.append((min(i, j), max(i, j)))  # line 20
-        act_a, act_b = float(v.act[a]), float(v.act[b])
-        for x, ax in ((a, act_a), (b, act_b)):
-            y = float(v.y0[x]) + ax * t
-            if y > 0:
-                v.history.append((v.members[x], y))
-        cum = float(v.c0[a] + v.c0[b]) + (act_a + act_b) * t  # line 22
-        rate_a, rate_b = float(v.rate[a]), float(v.rate[b])
-        bnd = float(v.b0[a] + v.b0[b]) + (rate_a + rate_b) * t  # line 24
-        if v.size[a] >= v.size[b]:
-            c, d, act_c, act_d = a, b, act_a, act_b
-        else:
-            c, d, act_c, act_d = b, a, act_b, act_a
-        part_c, part_d = v.members[c], v.members[d]
-        depot_slot = int(v.comp[n])
-        if depot_slot in (c, d):  # the other part joins the depot's tree
-            joined = part_d if depot_slot == c else part_c
-            self.cover[joined] += 1
-            self.covered += int(np.count_nonzero(self.cover[joined] == 1))
-        mem = np.concatenate([part_c, part_d])
-        v.members[c] = mem
-        v.comp[part_d] = c
-        v.size[c] += v.size[d]
-        v.alive[d] = False
-        has_depot = int(v.comp[n]) == c
-        new_act = 0.0 if has_depot else 1.0  # lines 26-32
-        if p > 0:  # this vehicle is the children's side of vehicle p-1
-            prev = self.veh[p - 1]
-            pa, pb = int(v.par[a]), int(v.par[b])
-            if pa >= 0 and act_a > 0:
-                prev.change_rate(pa, -1.0, t)
-            if pb >= 0 and act_b > 0:
-                prev.change_rate(pb, -1.0, t)
-            pc = pa if (pa == pb and pa >= 0) else -1
-            v.par[d] = -1
-            v.par[c] = pc
-            if pc >= 0 and new_act > 0:
-                prev.change_rate(pc, 1.0, t)
-        v.act[c] = new_act
-        v.act[d] = 0.0
-        v.rate[d] = 0.0
-        # only the part whose activity changed has new tight times; otherwise the
-        # smaller part's rows suffice to close the edges between the two parts
-        if act_c != new_act:
-            changed = part_c
-        elif act_d != new_act or len(part_d) <= len(part_c):
-            changed = part_d
-        else:
-            changed = part_c
-        if act_c != new_act:
-            v.alpha[part_c] += (act_c - new_act) * t
-            v.act_v[part_c] = new_act
-        if act_d != new_act:
-            v.alpha[part_d] += (act_d - new_act) * t
-            v.act_v[part_d] = new_act
-        v.y0[c] = -new_act * t  # a new set's own dual starts at 0
-        v.c0[c] = cum - new_act * t
-        v.update_rows(changed, mem, new_act)
-        deactivate_children: list[int] = []
-        if p < self.m - 1:
-            nxt = self.veh[p + 1]
-            npar = nxt.par
-            npar[npar == d] = c
-            # straddlers: components of the next vehicle inside c but in neither part;
-            # they meet both parts, so look among those meeting the part d
-            small = part_d[part_d != n] if depot_slot == d else part_d  # node n of the next vehicle is its depot
-            labs = nxt.comp[small]
-            labs = labs[npar[labs] == -1]
-            rate = rate_a + rate_b  # rate = number of active children, kept by change_rate
-            if len(labs):
-                nd = int(nxt.comp[n])
-                for lab in {int(x) for x in labs}:
-                    if lab != nd and bool(np.all(v.comp[nxt.members[lab]] == c)):
-                        npar[lab] = c
-                        rate += float(nxt.act[lab])
-            v.rate[c] = rate
-            v.b0[c] = bnd - rate * t
-            if has_depot and rate > 0:
-                kids = np.flatnonzero((npar == c) & (nxt.act > 0))
-                deactivate_children = [int(x) for x in kids]  # line 29
-        v.sync_gap(c)
-        v.sync_gap(d)
-        self._refresh_edge(p)
-        self._refresh_bound(p)
-        self._refresh_bound(p - 1)
-        if deactivate_children:
-            self._deactivate(p + 1, deactivate_children)
-        if has_depot and self.cascade:
-            # the notation table's Children_k: components of every later vehicle inside c
-            tmem = mem[mem != n]
-            for q in range(p + 2, self.m):
-                w = self.veh[q]
-                labs, counts = np.unique(w.comp[tmem], return_counts=True)
-                inside = labs[(w.size[labs] == counts) & (w.act[labs] > 0)]
-                if len(inside):
-                    self._deactivate(q, [int(x) for x in inside])
-
     # -- results ---------------------------------------------------------------
+    def _members(self, p: int, c: int) -> list[int]:
+        return [int(x) for x in loop.members(self.state, p, c)]
+
+    def _live(self, p: int) -> list[int]:
+        """The live slots of vehicle ``p`` but its depot's, in increasing order."""
+        s = self.state
+        depot = int(s.comp[p, self.n])
+        return [int(c) for c in np.flatnonzero(s.alive[p]) if c != depot]
+
     def duals(self) -> tuple[dict[frozenset[int], float], ...]:
         """``Y_p(S)`` for every set with a positive dual, at the current time."""
-        out = []
-        for v in self.veh:
-            ys: dict[frozenset[int], float] = {}
-            for mem, y in v.history:
-                ys[frozenset(int(x) for x in mem)] = y
-            for c in np.flatnonzero(v.alive):
-                y = v.own_y(int(c), self.t)
-                if y > 0 and int(v.comp[self.n]) != c:
-                    ys[frozenset(int(x) for x in v.members[c])] = y
-            out.append(ys)
+        s, t = self.state, self.t
+        out: list[dict[frozenset[int], float]] = [{} for _ in range(self.m)]
+        order = [loop.list_order(s, p) for p in range(self.m)]
+        for h in range(int(s.counts[loop.HISTORY])):  # the sets closed by merges, in order
+            p = int(s.hist_p[h])
+            flat, place = order[p]
+            at = int(place[s.hist_head[h]])
+            out[p][frozenset(flat[at : at + int(s.hist_len[h])].tolist())] = float(s.hist_y[h])
+        for p in range(self.m):
+            for c in np.flatnonzero(s.alive[p]):
+                y = float(s.y0[p, c] + s.act[p, c] * t)
+                if y > 0 and int(s.comp[p, self.n]) != c:
+                    out[p][frozenset(self._members(p, int(c)))] = y
         return tuple(out)
 
     def dual_total(self, p: int) -> float:
         """``sum_S Y_p(S)`` at the current time (without building the sets)."""
-        v = self.veh[p]
-        total = sum(y for _, y in v.history)
-        live = np.flatnonzero(v.alive)
-        live = live[live != int(v.comp[self.n])]
-        return float(total + np.sum(v.y0[live] + v.act[live] * self.t))
+        s = self.state
+        live = self._live(p)
+        return float(s.hist_total[p] + np.sum(s.y0[p, live] + s.act[p, live] * self.t))
 
     def depot_trees(self) -> tuple[frozenset[int], ...]:
         """The targets in the component of each vehicle's depot."""
         n = self.n
-        return tuple(frozenset(int(x) for x in v.members[int(v.comp[n])] if x != n) for v in self.veh)
+        return tuple(
+            frozenset(x for x in self._members(p, int(self.state.comp[p, n])) if x != n) for p in range(self.m)
+        )
 
     def components(self) -> tuple[tuple[frozenset[int], ...], ...]:
         """The current components of each vehicle that hold no depot."""
-        return tuple(
-            tuple(frozenset(int(x) for x in v.members[c]) for c in np.flatnonzero(v.alive) if int(v.comp[self.n]) != c)
-            for v in self.veh
-        )
+        return tuple(tuple(frozenset(self._members(p, c)) for c in self._live(p)) for p in range(self.m))
 
     def forests(self) -> tuple[tuple[tuple[int, int], ...], ...]:
         """The edges added so far, per vehicle."""
-        return tuple(tuple(v.forest) for v in self.veh)
+        s = self.state
+        return tuple(
+            tuple((int(i), int(j)) for i, j in s.forest[p, : int(s.forest_len[p])].tolist()) for p in range(self.m)
+        )
 
     def result(self) -> ForestResult:
         """The forests, duals and depot trees at the current time."""
@@ -395,7 +255,7 @@ class PrimalDualForest:
             duals=self.duals(),
             components=self.components(),
             depot_trees=self.depot_trees(),
-            marked=tuple(frozenset(int(x) for x in np.flatnonzero(v.marked[:n])) for v in self.veh),
+            marked=tuple(frozenset(np.flatnonzero(self.state.marked[p, :n]).tolist()) for p in range(self.m)),
             weights=self.weights,
             events=self.events,
             edge_events=self.edge_events,

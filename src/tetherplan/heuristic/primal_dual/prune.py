@@ -31,9 +31,11 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
 PruneRule = Literal["balance", "closest"]
 
 
@@ -89,8 +91,60 @@ def minimum_spanning_tree(cost: FloatArray, nodes: Sequence[int]) -> tuple[list[
     return edges, weight
 
 
+@njit(cache=True)
+def _hand_out(
+    cost: FloatArray,
+    pc: IntArray,
+    near: FloatArray,
+    frm: IntArray,
+    tree_cost: FloatArray,
+    scale: FloatArray,
+    balance: bool,
+) -> IntArray:  # pragma: no cover - compiled
+    """Algorithm 4, lines 8-11: hand out the shared targets ``pc`` one by one; rows ``(tree, target, from)``.
+
+    ``near``, ``frm`` and ``tree_cost`` are updated in place.  Every choice is the first
+    minimum, as the ``argmin`` of the numpy loop this replaced (taken targets count as ``inf``).
+    """
+    m, size = near.shape
+    left = np.ones(size, dtype=np.bool_)
+    flat = np.empty(m)
+    out = np.empty((size, 3), dtype=np.int64)
+    for step in range(size):
+        if balance:  # the tree of least workload
+            k = 0
+            for q in range(1, m):
+                if scale[q] * tree_cost[q] < scale[k] * tree_cost[k]:
+                    k = q
+        else:  # the globally shortest edge, ties to the tree of least workload
+            for q in range(m):
+                flat[q] = np.inf
+                for i in range(size):
+                    if left[i] and near[q, i] < flat[q]:
+                        flat[q] = near[q, i]
+            best = flat.min()
+            k = -1
+            for q in range(m):
+                if flat[q] <= best and (k < 0 or scale[q] * tree_cost[q] < scale[k] * tree_cost[k]):
+                    k = q
+        i, low = 0, np.inf
+        for q in range(size):
+            if left[q] and near[k, q] < low:
+                i, low = q, near[k, q]
+        t = pc[i]
+        left[i] = False
+        out[step, 0], out[step, 1], out[step, 2] = k, t, frm[k, i]
+        tree_cost[k] += near[k, i]
+        for q in range(size):
+            c = cost[k, t, pc[q]]
+            if c < near[k, q]:
+                near[k, q] = c
+                frm[k, q] = t
+    return out
+
+
 def prune(
-    costs: Sequence[FloatArray],
+    costs: Sequence[FloatArray] | FloatArray,
     depot_trees: Sequence[frozenset[int]],
     *,
     rule: PruneRule = "balance",
@@ -100,8 +154,9 @@ def prune(
 
     Parameters
     ----------
-    costs : sequence of ndarray, shape (n+1, n+1)
-        Cost matrix of each vehicle (by vehicle index); node ``n`` is its depot.
+    costs : sequence of ndarray, shape (n+1, n+1), or ndarray, shape (m, n+1, n+1)
+        Cost matrix of each vehicle (by vehicle index); node ``n`` is its depot.  A stack is
+        read without a copy.
     depot_trees : sequence of frozenset of int
         Targets in the depot's component of each vehicle's forest.
     rule : {"balance", "closest"}
@@ -133,8 +188,7 @@ def prune(
         tree_cost[k] = weight
     scale = np.ones(m) if weights is None else np.asarray(weights, dtype=float)
     if shared:
-        pc = np.array(shared)
-        left = np.ones(len(pc), dtype=bool)
+        pc = np.array(shared, dtype=np.int64)
         # near[k][i]: shortest edge from tree k to shared target i; from[k][i]: its tree end
         near = np.empty((m, len(pc)))
         frm = np.empty((m, len(pc)), dtype=np.int64)
@@ -143,25 +197,12 @@ def prune(
             sub = costs[k][np.ix_(tree_nodes, pc)]
             near[k] = sub.min(axis=0)
             frm[k] = tree_nodes[sub.argmin(axis=0)]
-        for _ in range(len(pc)):  # lines 8-11
-            masked = np.where(left[None, :], near, np.inf)
-            if rule == "balance":
-                k = int(np.argmin(scale * tree_cost))
-                i = int(np.argmin(masked[k]))
-            else:
-                flat = masked.min(axis=1)
-                best = flat.min()
-                ties = np.flatnonzero(flat <= best)
-                k = int(ties[np.argmin((scale * tree_cost)[ties])])
-                i = int(np.argmin(masked[k]))
-            t = int(pc[i])
-            left[i] = False
+        stack = costs if isinstance(costs, np.ndarray) and costs.ndim == 3 else np.stack(list(costs))
+        stack = np.ascontiguousarray(stack, dtype=np.float64)
+        given = _hand_out(stack, pc, near, frm, tree_cost, scale, rule == "balance")
+        for k, t, f in given.tolist():  # lines 8-11
             sets[k].append(t)
-            trees[k].append((int(frm[k, i]), t))
-            tree_cost[k] += near[k, i]
-            closer = costs[k][t, pc] < near[k]
-            near[k][closer] = costs[k][t, pc][closer]
-            frm[k][closer] = t
+            trees[k].append((f, t))
     return Allocation(
         sets=tuple(tuple(sorted(s)) for s in sets),
         trees=tuple(tuple(e) for e in trees),
@@ -171,7 +212,7 @@ def prune(
     )
 
 
-def fill_empty(costs: Sequence[FloatArray], allocation: Allocation) -> Allocation:
+def fill_empty(costs: Sequence[FloatArray] | FloatArray, allocation: Allocation) -> Allocation:
     """Algorithm 4, lines 15-17: give each vehicle without a target the closest one that can be spared.
 
     A target can be spared when its vehicle keeps at least one other.  With fewer

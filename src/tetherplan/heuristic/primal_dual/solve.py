@@ -69,8 +69,10 @@ from numpy.typing import NDArray
 from ...errors import TetherplanError
 from ...instance import Instance
 from ...tours import simple_tour
-from .certificate import DualSolution, dual_objective, pd_costs
+from .certificate import DualSolution, dual_objective
+from .costs import vehicle_costs
 from .forest import PrimalDualForest
+from .loop import cost_stack
 from .params import PrimalDualParams, PrimalDualResult, Reading, RouteFn, Trial
 from .prune import fill_empty, prune
 
@@ -103,8 +105,10 @@ class _Evaluator:
         self.instance = instance
         self.params = params
         self.route = route
-        self.costs = [pd_costs(instance, k, service_in_costs=params.service_in_costs) for k in range(instance.m)]
-        self.travel = [instance.cost_matrix(k) for k in range(instance.m)]
+        # one (m, N, N) stack that every trial's main loop reads through its chain order, without copies
+        stack, self.travel = vehicle_costs(instance, service_in_costs=params.service_in_costs)
+        self.cost_stack = cost_stack(stack)
+        self.costs = stack  # by vehicle index: (m, N, N)
         self.routes: dict[tuple[int, tuple[int, ...]], tuple[int, ...]] = {}
         self.history: list[Trial] = []
         self.cert: tuple[Trial, PrimalDualForest] | None = None
@@ -126,11 +130,9 @@ class _Evaluator:
         w = np.asarray(weights, dtype=float)
         w = w / w.sum()
         order = chain_order(w, inst.speed, prm.reading)
-        chain_costs, chain_w = [self.costs[k] for k in order], [w[k] for k in order]
-        loop = PrimalDualForest(chain_costs, chain_w, stop=prm.stop, cascade=prm.cascade)  # Algorithm 2
-        while loop.step():  # Algorithm 3
-            pass
-        loop.release()  # the certificate keeps this loop: free its N x N matrices
+        chain_w = [w[k] for k in order]
+        loop = PrimalDualForest(self.cost_stack, chain_w, layers=order, stop=prm.stop, cascade=prm.cascade)  # Alg. 2
+        loop.finish()  # Algorithm 3
         pos = {k: p for p, k in enumerate(order)}
         trees = loop.depot_trees()
         alloc = prune(

@@ -2,7 +2,10 @@
 
 :class:`Search` holds the routes, their tour times and the move evaluators (relocate,
 swap, 2-opt*, re-routing, kicks); :func:`better` is the lexicographic comparison of
-``(makespan, total tour time)`` that every accepted move must pass.
+``(makespan, total tour time)`` that every accepted move must pass.  The scans over all
+candidates of a move, and the reinsertion of a ruin-and-recreate kick, are the compiled
+kernels of :mod:`tetherplan.heuristic.search.move_kernels`; which moves are tried and
+which are accepted is decided here.
 """
 
 from __future__ import annotations
@@ -16,8 +19,10 @@ from numpy.typing import NDArray
 from ...instance import Instance
 from ...tours import cheapest_position, held_karp
 from ..routing import iterated_local_search, local_search
+from .move_kernels import best_insertion, others_max, pair_scan, relocate_scan, swap_scan, two_opt_star_scan
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
 TOL = 1e-9  # least improvement (relative to the makespan) that counts
 REROUTE_EXACT = 10  # after each move, Held-Karp (about 2 ms) up to this many targets, else 2-opt + Or-opt
 
@@ -38,9 +43,10 @@ class Search:
         n, m = instance.n, instance.m
         pts = np.vstack([instance.targets, instance.depots])
         self.n, self.m = n, m
-        self.dist = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2)
-        self.speed = np.asarray(instance.speed, dtype=float)
-        self.serv = np.concatenate([instance.service_time, np.zeros(m)])
+        self.dist = np.ascontiguousarray(np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2))
+        self.dist_t = np.ascontiguousarray(self.dist.T)  # for the move scans: columns read as rows
+        self.speed = np.array(instance.speed, dtype=np.float64)  # a writable copy: one numba specialisation
+        self.serv = np.ascontiguousarray(np.concatenate([instance.service_time, np.zeros(m)]), dtype=np.float64)
         self.routes = [[int(t) for t in r] for r in routes]
         self.times = np.array([self.tour_time(k, r) for k, r in enumerate(self.routes)])
         self.moves = 0
@@ -71,137 +77,40 @@ class Search:
         for k in vehicles:
             self.version[k] += 1
 
-    def _others(self, p: int, q: int) -> float:
-        mask = np.ones(self.m, dtype=bool)
-        mask[[p, q]] = False
-        return float(self.times[mask].max()) if mask.any() else 0.0
-
-    def _pick(self, p: int, q: int, tp: FloatArray, tq: FloatArray) -> tuple[Key, int]:
-        """Lexicographically best candidate among arrays of new tour times of ``p`` and ``q``."""
-        ms = np.maximum(np.maximum(tp, tq), self._others(p, q)).ravel()
-        tot = (float(self.times.sum()) - self.times[p] - self.times[q] + tp + tq).ravel()
-        best_ms = ms.min()
-        idx = int(np.argmin(np.where(ms <= best_ms, tot, np.inf)))
-        return (float(ms[idx]), float(tot[idx])), idx
-
-    # --- per-route arrays ----------------------------------------------------------
-    def _arrays(self, k: int) -> dict[str, NDArray]:
-        """Prefix/suffix data of route ``k`` for every cut ``i`` in ``0..r`` (head = route[:i])."""
-        route = self.routes[k]
+    def _seq(self, k: int) -> IntArray:
+        """Route ``k`` closed at its depot: ``[depot, *route, depot]``."""
         depot = self.n + k
-        seq = np.array([depot, *route], dtype=np.int64)
-        steps = self.dist[seq[:-1], seq[1:]]
-        pre = np.concatenate([[0.0], np.cumsum(steps)])  # depot -> ... -> route[i-1]
-        inner = self.dist[seq[1:-1], seq[2:]] if len(route) > 1 else np.zeros(0)
-        tail = np.concatenate([np.cumsum(inner[::-1])[::-1], [0.0, 0.0]])[: len(route) + 1]
-        serv = self.serv[seq[1:]]
-        spre = np.concatenate([[0.0], np.cumsum(serv)])
-        first = np.concatenate([seq[1:], [depot]])  # route[i], dummy at i = r
-        return {
-            "seq": seq,
-            "pre": pre,
-            "tail": tail,
-            "head": seq,  # head end at cut i: seq[i] (the depot for i = 0)
-            "first": first,
-            "spre": spre,
-            "ssuf": spre[-1] - spre,
-            "last": np.int64(seq[-1]),
-            "depot": np.int64(depot),
-        }
+        return np.array([depot, *self.routes[k], depot], dtype=np.int64)
+
+    def _frame(self, p: int, q: int) -> tuple[float, float]:
+        """Sum of the tour times other than those of ``p`` and ``q``, and the longest of them (0 if none)."""
+        # numpy's (pairwise) sum, then the two subtractions in this order, as the scans have always done
+        base = float(float(self.times.sum()) - self.times[p] - self.times[q])
+        return base, others_max(self.times, p, q)
 
     # --- moves ---------------------------------------------------------------------
-    # Each evaluator returns (key, apply) for the best candidate of its kind, or None.
-    def relocate(self, p: int, q: int) -> tuple[Key, Callable[[], None]] | None:
-        rp, rq = self.routes[p], self.routes[q]
-        if not rp:
-            return None
-        d = self.dist
-        sp = np.array([self.n + p, *rp, self.n + p])
-        sq = np.array([self.n + q, *rq, self.n + q])
-        t = sp[1:-1]
-        rem = d[sp[:-2], t] + d[t, sp[2:]] - d[sp[:-2], sp[2:]]
-        a, b = sq[:-1], sq[1:]
-        ins = d[a[None, :], t[:, None]] + d[t[:, None], b[None, :]] - d[a, b][None, :]
-        tp = (self.times[p] - rem / self.speed[p] - self.serv[t])[:, None] + np.zeros_like(ins)
-        if len(rp) == 1:
-            tp[:] = 0.0
-        tq = self.times[q] + ins / self.speed[q] + self.serv[t][:, None]
-        key, idx = self._pick(p, q, tp, tq)
-        i, e = divmod(idx, ins.shape[1])
+    # Each evaluator returns (key, apply) for the best candidate of its kind, or None; the
+    # scans over all candidates are the compiled kernels of move_kernels, which return the
+    # key and the candidate's flat index, decoded here.
+    def _relocate_move(self, p: int, q: int, idx: int) -> Callable[[], None]:
+        i, e = divmod(idx, len(self.routes[q]) + 1)
 
         def apply() -> None:
             target = self.routes[p].pop(i)
             self.routes[q].insert(e, target)
 
-        return key, apply
+        return apply
 
-    def swap(self, p: int, q: int) -> tuple[Key, Callable[[], None]] | None:
-        rp, rq = self.routes[p], self.routes[q]
-        if not rp or not rq:
-            return None
-        d = self.dist
-        sp = np.array([self.n + p, *rp, self.n + p])
-        sq = np.array([self.n + q, *rq, self.n + q])
-        t, u = sp[1:-1], sq[1:-1]
-        out_p = d[sp[:-2], t] + d[t, sp[2:]]
-        out_q = d[sq[:-2], u] + d[u, sq[2:]]
-        in_p = d[sp[:-2][:, None], u[None, :]] + d[u[None, :], sp[2:][:, None]]  # u at t's place
-        in_q = d[sq[:-2][None, :], t[:, None]] + d[t[:, None], sq[2:][None, :]]  # t at u's place
-        ds = self.serv[u][None, :] - self.serv[t][:, None]
-        tp = self.times[p] + (in_p - out_p[:, None]) / self.speed[p] + ds
-        tq = self.times[q] + (in_q - out_q[None, :]) / self.speed[q] - ds
-        key, idx = self._pick(p, q, tp, tq)
-        i, j = divmod(idx, len(rq))
+    def _swap_move(self, p: int, q: int, idx: int) -> Callable[[], None]:
+        i, j = divmod(idx, len(self.routes[q]))
 
         def apply() -> None:
             self.routes[p][i], self.routes[q][j] = self.routes[q][j], self.routes[p][i]
 
-        return key, apply
+        return apply
 
-    def two_opt_star(self, p: int, q: int) -> tuple[Key, Callable[[], None]] | None:
-        """Best tail exchange ``P1 Q2 | Q1 P2`` or ``P1 rev(Q1) | rev(Q2) P2`` over all cuts."""
-        rp, rq = self.routes[p], self.routes[q]
-        if not rp and not rq:
-            return None
-        d = self.dist
-        A, B = self._arrays(p), self._arrays(q)
-        r, s = len(rp), len(rq)
-        dp, dq = A["depot"], B["depot"]
-        ii = np.arange(r + 1)[:, None]
-        jj = np.arange(s + 1)[None, :]
-        hp, hq = A["head"][:, None], B["head"][None, :]
-        fp, fq = A["first"][:, None], B["first"][None, :]
-        p_empty_tail = ii == r
-        q_empty_tail = jj == s
-        # variant A: p' = P1 + Q2, q' = Q1 + P2
-        dist_pa = A["pre"][:, None] + np.where(
-            q_empty_tail, d[hp, dp], d[hp, fq] + B["tail"][None, :] + d[B["last"], dp]
-        )
-        dist_qa = B["pre"][None, :] + np.where(
-            p_empty_tail, d[hq, dq], d[hq, fp] + A["tail"][:, None] + d[A["last"], dq]
-        )
-        serv_pa = A["spre"][:, None] + B["ssuf"][None, :]
-        serv_qa = B["spre"][None, :] + A["ssuf"][:, None]
-        # variant B: p' = P1 + rev(Q1), q' = rev(Q2) + P2
-        q0 = B["first"][0]
-        rev_head = d[hp, hq] + B["pre"][None, :] - d[dq, q0] + d[q0, dp]
-        dist_pb = A["pre"][:, None] + np.where(jj == 0, d[hp, dp], rev_head)
-        rest_p = np.where(p_empty_tail, 0.0, d[dq, fp] + A["tail"][:, None] + d[A["last"], dq])
-        via_q = (
-            d[dq, B["last"]]
-            + B["tail"][None, :]
-            + np.where(p_empty_tail, d[fq, dq], d[fq, fp] + A["tail"][:, None] + d[A["last"], dq])
-        )
-        dist_qb = np.where(q_empty_tail, rest_p, via_q)
-        serv_pb = A["spre"][:, None] + B["spre"][None, :]
-        serv_qb = B["ssuf"][None, :] + A["ssuf"][:, None]
-        tp = np.stack([dist_pa / self.speed[p] + serv_pa, dist_pb / self.speed[p] + serv_pb])
-        tq = np.stack([dist_qa / self.speed[q] + serv_qa, dist_qb / self.speed[q] + serv_qb])
-        empty_p = np.stack([(ii == 0) & q_empty_tail, (ii == 0) & (jj == 0)])
-        empty_q = np.stack([(jj == 0) & p_empty_tail, q_empty_tail & p_empty_tail])
-        tp = np.where(empty_p, 0.0, tp)
-        tq = np.where(empty_q, 0.0, tq)
-        key, idx = self._pick(p, q, tp, tq)
+    def _tail_move(self, p: int, q: int, idx: int) -> Callable[[], None]:
+        r, s = len(self.routes[p]), len(self.routes[q])
         variant, rest = divmod(idx, (r + 1) * (s + 1))
         i, j = divmod(rest, s + 1)
 
@@ -212,7 +121,58 @@ class Search:
             else:
                 self.routes[p], self.routes[q] = P[:i] + Q[:j][::-1], Q[j:][::-1] + P[i:]
 
-        return key, apply
+        return apply
+
+    def relocate(self, p: int, q: int) -> tuple[Key, Callable[[], None]] | None:
+        """Best move of one target of ``p`` to any position of ``q``."""
+        if not self.routes[p]:
+            return None
+        base, others = self._frame(p, q)
+        ms, tot, idx = relocate_scan(
+            self.dist, self.dist_t, self.serv, self._seq(p), self._seq(q),
+            float(self.times[p]), float(self.times[q]), float(self.speed[p]), float(self.speed[q]), base, others,
+        )  # fmt: skip
+        return (ms, tot), self._relocate_move(p, q, idx)
+
+    def swap(self, p: int, q: int) -> tuple[Key, Callable[[], None]] | None:
+        """Best exchange of a target of ``p`` with a target of ``q``."""
+        if not self.routes[p] or not self.routes[q]:
+            return None
+        base, others = self._frame(p, q)
+        ms, tot, idx = swap_scan(
+            self.dist, self.dist_t, self.serv, self._seq(p), self._seq(q),
+            float(self.times[p]), float(self.times[q]), float(self.speed[p]), float(self.speed[q]), base, others,
+        )  # fmt: skip
+        return (ms, tot), self._swap_move(p, q, idx)
+
+    def two_opt_star(self, p: int, q: int) -> tuple[Key, Callable[[], None]] | None:
+        """Best tail exchange ``P1 Q2 | Q1 P2`` or ``P1 rev(Q1) | rev(Q2) P2`` over all cuts."""
+        if not self.routes[p] and not self.routes[q]:
+            return None
+        base, others = self._frame(p, q)
+        ms, tot, idx = two_opt_star_scan(
+            self.dist, self.dist_t, self.serv, self._seq(p), self._seq(q),
+            float(self.speed[p]), float(self.speed[q]), base, others,
+        )  # fmt: skip
+        return (ms, tot), self._tail_move(p, q, idx)
+
+    def _pair_scan(self, p: int, q: int, seqs: list[IntArray], total: float) -> tuple[tuple[float, float, int], ...]:
+        """The compiled scans of pair ``(p, q)``: ``(makespan, total, index)`` per kind, index -1 for none."""
+        return pair_scan(self.dist, self.dist_t, self.serv, self.times, self.speed, seqs[p], seqs[q], p, q, total)
+
+    def _move(self, kind: int, p: int, q: int, idx: int) -> Callable[[], None]:
+        """The move of ``kind`` (an index into :meth:`pair_moves`) with flat candidate index ``idx``."""
+        if kind < 2:
+            return self._relocate_move(p, q, idx) if kind == 0 else self._relocate_move(q, p, idx)
+        return self._swap_move(p, q, idx) if kind == 2 else self._tail_move(p, q, idx)
+
+    def pair_moves(self, p: int, q: int) -> list[tuple[Key, Callable[[], None]] | None]:
+        """``[relocate(p, q), relocate(q, p), swap(p, q), two_opt_star(p, q)]`` in one compiled call."""
+        seqs = [self._seq(k) for k in range(self.m)]
+        found = self._pair_scan(p, q, seqs, float(self.times.sum()))
+        return [
+            None if idx < 0 else ((ms, tot), self._move(kind, p, q, idx)) for kind, (ms, tot, idx) in enumerate(found)
+        ]
 
     # --- routing -------------------------------------------------------------------
     def reroute(self, k: int, kicks: int = 0, seed: int = 0, exact_limit: int = REROUTE_EXACT) -> None:
@@ -248,22 +208,29 @@ class Search:
 
         Skipping is a speed-up only: it can miss a move, never accept a worse one.
         """
-        best: tuple[Key, Callable[[], None], int, int] | None = None
+        best: tuple[Key, int, int, int, int] | None = None  # key, kind, flat index, p, q
         current = self.key()
+        # the routes do not change during the scan: close them and sum the tour times once
+        seqs = [self._seq(k) for k in range(self.m)]
+        total = float(self.times.sum())
         for p, q in pairs:
             stamp = (self.version[p], self.version[q])
             if use_cache and self.stale.get((p, q)) == stamp:
                 continue
             found = False
-            for cand in (self.relocate(p, q), self.relocate(q, p), self.swap(p, q), self.two_opt_star(p, q)):
-                if cand is None:
+            for kind, (ms, tot, idx) in enumerate(self._pair_scan(p, q, seqs, total)):
+                if idx < 0:
                     continue
-                found = found or better(cand[0], current)
-                if best is None or better(cand[0], best[0]):
-                    best = (cand[0], cand[1], p, q)
+                key = (ms, tot)
+                found = found or better(key, current)
+                if best is None or better(key, best[0]):
+                    best = (key, kind, idx, p, q)
             if not found:
                 self.stale[(p, q)] = stamp
-        return best
+        if best is None:
+            return None
+        key, kind, idx, p, q = best
+        return key, self._move(kind, p, q, idx), p, q
 
     def descend(self, deadline: float) -> None:
         """Apply improving moves until none is left (or the deadline passes)."""
@@ -316,18 +283,14 @@ class Search:
                 self.routes[k] = [t for t in self.routes[k] if t not in gone]
                 self.times[k] = self.tour_time(k, self.routes[k])
                 self.touch(k)
+        seqs = [self._seq(k) for k in range(self.m)]
         for target in rng.permutation(removed):
             target = int(target)
-            best: tuple[float, float, int, int] | None = None
-            for q in range(self.m):
-                e, added = cheapest_position(self.dist, self.n + q, self.routes[q], target)
-                new_time = self.times[q] + added / self.speed[q] + self.serv[target]
-                others = np.delete(self.times, q)
-                cand = (max(new_time, float(others.max()) if len(others) else 0.0), new_time - self.times[q], q, e)
-                if best is None or cand[:2] < best[:2]:
-                    best = cand
-            assert best is not None
-            q, e = best[2], best[3]
+            starts = np.cumsum([0, *(len(seq) for seq in seqs)])
+            q, e = best_insertion(
+                self.dist, self.dist_t, self.serv, self.times, self.speed, np.concatenate(seqs), starts, target
+            )
             self.routes[q].insert(e, target)
+            seqs[q] = self._seq(q)
             self.times[q] = self.tour_time(q, self.routes[q])
             self.touch(q)
