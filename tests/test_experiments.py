@@ -282,7 +282,7 @@ BASE = {"output": "o", "instances": [{"n": [5], "m": [2], "seeds": [0]}], "metho
         ({"methods": [{"name": "relaxed", "options": {"seed": 3}}]}, "must not set 'seed'"),
         (
             {"methods": [{"name": "exact", "options": {"conflct_rule": "swept"}}]},
-            r"has 'conflct_rule', which method 'exact' does not take \(it takes: .*conflict_rule, tie_break\)",
+            r"has 'conflct_rule', which method 'exact' does not take \(it takes: .*conflict_rule, tie_break, race\)",
         ),
         ({"instances": [{"files": ["nothing*.json"]}]}, "'nothing\\*.json' matches no file"),
         ({"instances": [{"files": ["x.json"], "n": [3]}]}, "either 'files' or the generator keys"),

@@ -213,12 +213,13 @@ class Plan:
             w = list(waits[k]) if waits is not None else [0.0] * (len(route) + 1)
             if len(w) < len(route):
                 raise PlanError(f"vehicle {k} has {len(route)} targets but {len(w)} waits")
-            vehicles.append(VehiclePlan(tuple(route), _trajectory(instance, k, route, w)))
+            vehicles.append(VehiclePlan(tuple(route), route_trajectory(instance, k, route, w)))
         return cls(tuple(vehicles), instance.name, method, stats=stats or {})
 
 
-def _trajectory(instance: Instance, k: int, route: list[int], waits: list[float]) -> FloatArray:
-    """Rows of vehicle ``k`` flying ``route`` at full speed, waiting ``waits`` before each leg."""
+def route_trajectory(instance: Instance, k: int, route: list[int], waits: list[float]) -> FloatArray:
+    """Rows ``[t, x, y, z]`` of vehicle ``k`` flying ``route`` at full speed, waiting ``waits[i]``
+    before leg ``i`` (what :meth:`Plan.from_routes` builds, for callers that cache trajectories)."""
     depot = instance.depots[k]
     rows: list[ArrayLike] = [[0.0, *depot]]
     if not route:

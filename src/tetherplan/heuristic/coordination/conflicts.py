@@ -26,7 +26,7 @@ import numpy as np
 
 from ...check import PairHit, Violation, first_pair_violation, mission_boxes, tether_violation
 from ...instance import Instance
-from ...plan import Plan, VehiclePlan, _trajectory
+from ...plan import Plan, VehiclePlan, route_trajectory
 from . import pair_kernel
 from .schedule import Schedule, Timing
 
@@ -71,7 +71,7 @@ class ConflictFinder:
             vehicle = self._vehicles[k].get(key)
             if vehicle is None:
                 route = list(key[0])
-                vehicle = VehiclePlan(key[0], _trajectory(self.instance, k, route, list(key[1])))
+                vehicle = VehiclePlan(key[0], route_trajectory(self.instance, k, route, list(key[1])))
                 self._vehicles[k][key] = vehicle
             vehicles.append(vehicle)
         return Plan(tuple(vehicles), self.instance.name, "draft")
