@@ -35,6 +35,10 @@ EPS = 1e-12  # least improvement a local-search move must make (guards against c
 EXACT_LIMIT = 14  # Held-Karp up to this many nodes: at 13-14 it takes ~0.03 s, the search ~0.1 s
 DEFAULT_KICKS = 100  # double-bridge kicks in all, above the exact limit (measured: benchmarks/routing_bench.py)
 DEFAULT_RESTARTS = 8  # starts of the search: nearest neighbour, then seeded random orders
+# above this many nodes only the nearest-neighbour start is searched (with all the kicks): a
+# best-improvement descent from a random order takes about n moves of O(n^2) each, which at
+# n = 333 (n = 1000, m = 3) was 97 % of `relaxed` (results/scale_profile.md)
+RANDOM_START_LIMIT = 120
 
 
 def local_search(cost: FloatArray, start: int, order: list[int], max_moves: int = 100_000) -> list[int]:
@@ -96,8 +100,11 @@ def multi_start_search(
 ) -> list[int]:
     """:func:`iterated_local_search` from nearest neighbour and ``restarts - 1`` random orders.
 
-    The ``kicks`` are shared equally among the starts; the cheapest tour is returned.
+    The ``kicks`` are shared equally among the starts; the cheapest tour is returned.  Above
+    :data:`RANDOM_START_LIMIT` nodes only the nearest-neighbour start is used.
     """
+    if len(nodes) > RANDOM_START_LIMIT:
+        restarts = 1
     rng = np.random.default_rng(seed)
     per_start = max(1, kicks // max(1, restarts))
     best: list[int] = []
