@@ -9,14 +9,9 @@ from typing import Any
 from ..instance import Instance
 
 
-def relaxed_routes(
-    instance: Instance, *, seed: int = 0, improve: float | None = None, deadline: float | None = None
-) -> tuple[list[list[int]], dict]:
-    """Primal-dual routes (tethers ignored), optionally improved for ``improve`` seconds.
-
-    ``deadline`` (a ``time.perf_counter()`` value) ends the local search earlier if it comes first,
-    so a caller with a wall-clock budget can charge the construction to it.
-    """
+def relaxed_routes(instance: Instance, *, seed: int = 0, improve: float | None = None) -> tuple[list[list[int]], dict]:
+    """Primal-dual routes (tethers ignored), optionally improved for ``improve`` seconds
+    (:func:`improve_relaxed`)."""
     from .primal_dual.solve import solve_primal_dual
     from .routing import route
 
@@ -30,8 +25,6 @@ def relaxed_routes(
         "pd_events": pd.events,
         "relaxed_s": time.perf_counter() - start,
     }
-    if improve and deadline is not None:
-        improve = max(0.0, min(improve, deadline - time.perf_counter()))
     if improve:
         routes = improve_relaxed(instance, routes, seed=seed, seconds=improve, stats=stats)
     return routes, stats
