@@ -16,7 +16,10 @@ existing TSP algorithm.  This module gives a tour within about 1% of optimal:
   starts give a mean gap of 0.07% and at most 0.97% (all 40 within 1%) in 0.19 s on average
   (at most 0.66 s) on a
   loaded 2-core machine; OR-Tools guided local search given 1 s had a mean gap of 0.25%
-  and at most 2.8% (37 of 40 within 1%); one start with 100 kicks had at most 1.26%.
+  and at most 2.8% (37 of 40 within 1%); one start with 100 kicks had at most 1.26%;
+* above :data:`LONG_TOUR` nodes the same search with 2-opt and Or-opt over neighbour lists
+  and don't-look bits (:mod:`.routing_neighbours`), so a descent after a kick re-examines
+  the nodes at the kick only: ``O(K L)`` per move where the full scans are ``O(L^2)``.
 
 Nodes are indices into a symmetric cost matrix; a tour starts and ends at ``start``,
 which is not part of the returned order.  Everything is deterministic for a given seed.
@@ -28,9 +31,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..tours import held_karp, nearest_neighbour, tour_cost
-from . import routing_moves
+from . import routing_moves, routing_neighbours
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
 EPS = 1e-12  # least improvement a local-search move must make (guards against cycling)
 EXACT_LIMIT = 14  # Held-Karp up to this many nodes: at 13-14 it takes ~0.03 s, the search ~0.1 s
 DEFAULT_KICKS = 100  # double-bridge kicks in all, above the exact limit (measured: benchmarks/routing_bench.py)
@@ -39,20 +43,78 @@ DEFAULT_RESTARTS = 8  # starts of the search: nearest neighbour, then seeded ran
 # best-improvement descent from a random order takes about n moves of O(n^2) each, which at
 # n = 333 (n = 1000, m = 3) was 97 % of `relaxed` (results/scale_profile.md)
 RANDOM_START_LIMIT = 120
+# above this many nodes the descents use neighbour lists and don't-look bits
+# (:mod:`.routing_neighbours`) instead of the O(L^2)-per-move full scans; no tour of the paper's
+# sizes (n <= 100, m >= 3) is this long, so their plans are those of the full scans
+LONG_TOUR = 80
+NEIGHBOURS = 10  # candidate neighbours per node in the long-tour search
+MAX_MOVES = 100_000
 
 
-def local_search(cost: FloatArray, start: int, order: list[int], max_moves: int = 100_000) -> list[int]:
+def local_search(
+    cost: FloatArray, start: int, order: list[int], max_moves: int = MAX_MOVES, long_tour: int = LONG_TOUR
+) -> list[int]:
     """Best-improvement 2-opt and Or-opt on ``start, *order, start`` until no move improves.
 
     Each step applies the better of the best 2-opt move (reverse a stretch) and the
     best Or-opt move (move 1-3 consecutive nodes elsewhere, possibly reversed); the
-    moves are scanned by the compiled kernel :func:`.routing_moves.local_search`.
+    moves are scanned by the compiled kernel :func:`.routing_moves.local_search`.  Orders of
+    more than ``long_tour`` nodes use the neighbour-list search of :mod:`.routing_neighbours`.
     """
     if len(order) < 3:
         return list(order)
+    if len(order) > long_tour:
+        long = _LongTour(cost, start, order)
+        return long.order(long.descend(np.arange(long.size), np.arange(long.size), max_moves))
     tour = np.array([start, *order], dtype=np.int64)
     tour = routing_moves.local_search(np.ascontiguousarray(cost, dtype=np.float64), tour, EPS, max_moves)
     return [int(v) for v in tour[1:]]
+
+
+class _LongTour:
+    """A long tour's nodes as local indices ``0 .. L-1`` (0 the depot), their costs and neighbour lists."""
+
+    def __init__(self, cost: FloatArray, start: int, order: list[int]) -> None:
+        self.nodes = np.array([start, *order], dtype=np.int64)
+        self.size = len(self.nodes)
+        self.cost = np.ascontiguousarray(cost[np.ix_(self.nodes, self.nodes)], dtype=np.float64)
+        self.neigh = routing_neighbours.neighbour_lists(self.cost, NEIGHBOURS)
+
+    def descend(self, tour: IntArray, active: IntArray, max_moves: int = MAX_MOVES) -> IntArray:
+        return routing_neighbours.local_search(self.cost, tour, self.neigh, active, EPS, max_moves)
+
+    def length(self, tour: IntArray) -> float:
+        return float(self.cost[tour, np.roll(tour, -1)].sum())
+
+    def order(self, tour: IntArray) -> list[int]:
+        """The visiting order without the depot, read from the cycle ``tour``."""
+        at = int(np.flatnonzero(tour == 0)[0])
+        return [int(self.nodes[v]) for v in np.roll(tour, -at)[1:]]
+
+
+def _kick(tour: IntArray, rng: np.random.Generator) -> tuple[IntArray, IntArray]:
+    """Double bridge on the cycle ``tour``; also the endpoints of the three new edges."""
+    p, q, r = (int(c) for c in np.sort(rng.choice(np.arange(1, len(tour)), size=3, replace=False)))
+    kicked = np.concatenate((tour[:p], tour[q:r], tour[p:q], tour[r:]))
+    ends = tour[[p - 1, p, q - 1, q, r - 1, r % len(tour)]]
+    return kicked, ends
+
+
+def _iterated_long(cost: FloatArray, start: int, order: list[int], kicks: int, seed: int) -> list[int]:
+    """:func:`iterated_local_search` for tours above :data:`LONG_TOUR`: after each kick only the
+    nodes at the new edges are re-examined."""
+    long = _LongTour(cost, start, order)
+    everything = np.arange(long.size)
+    best = long.descend(everything, everything)
+    best_cost = long.length(best)
+    rng = np.random.default_rng(seed)
+    for _ in range(kicks):
+        kicked, ends = _kick(best, rng)
+        cand = long.descend(kicked, ends)
+        cand_cost = long.length(cand)
+        if cand_cost < best_cost - EPS:
+            best, best_cost = cand, cand_cost
+    return long.order(best)
 
 
 def _double_bridge(order: list[int], rng: np.random.Generator) -> list[int]:
@@ -70,19 +132,24 @@ def iterated_local_search(
     kicks: int = DEFAULT_KICKS,
     seed: int = 0,
     initial: list[int] | None = None,
+    long_tour: int = LONG_TOUR,
 ) -> list[int]:
     """Nearest neighbour (or ``initial``), local search, then ``kicks`` double-bridge rounds.
 
     A kicked tour is kept when its local optimum is strictly cheaper than the best so far.
+    Tours of more than ``long_tour`` nodes are searched over neighbour lists
+    (:mod:`.routing_neighbours`), re-examining only the nodes at a kick's new edges.
     """
     order = list(initial) if initial is not None else nearest_neighbour(cost, start, nodes)
-    best = local_search(cost, start, order)
+    if len(order) > long_tour:
+        return _iterated_long(cost, start, order, kicks, seed)
+    best = local_search(cost, start, order, long_tour=long_tour)
     best_cost = tour_cost(cost, start, best)
     if len(best) < 8:
         return best
     rng = np.random.default_rng(seed)
     for _ in range(kicks):
-        cand = local_search(cost, start, _double_bridge(best, rng))
+        cand = local_search(cost, start, _double_bridge(best, rng), long_tour=long_tour)
         cand_cost = tour_cost(cost, start, cand)
         if cand_cost < best_cost - EPS:
             best, best_cost = cand, cand_cost
@@ -97,6 +164,7 @@ def multi_start_search(
     kicks: int = DEFAULT_KICKS,
     restarts: int = DEFAULT_RESTARTS,
     seed: int = 0,
+    long_tour: int = LONG_TOUR,
 ) -> list[int]:
     """:func:`iterated_local_search` from nearest neighbour and ``restarts - 1`` random orders.
 
@@ -111,7 +179,9 @@ def multi_start_search(
     best_cost = np.inf
     for r in range(max(1, restarts)):
         initial = nearest_neighbour(cost, start, nodes) if r == 0 else [int(v) for v in rng.permutation(nodes)]
-        cand = iterated_local_search(cost, start, nodes, kicks=per_start, seed=seed + r, initial=initial)
+        cand = iterated_local_search(
+            cost, start, nodes, kicks=per_start, seed=seed + r, initial=initial, long_tour=long_tour
+        )
         cand_cost = tour_cost(cost, start, cand)
         if cand_cost < best_cost - EPS:
             best, best_cost = cand, cand_cost

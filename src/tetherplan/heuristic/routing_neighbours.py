@@ -1,0 +1,217 @@
+"""Local search for long tours: 2-opt and Or-opt over neighbour lists with don't-look bits.
+
+The best-improvement scans of :mod:`.routing_moves` cost ``O(L^2)`` per move, and a descent
+from a kicked tour re-scans everything for a handful of moves: at ``L`` = 333 (n = 1000,
+m = 3) that was 27 ms per descent and 87 % of ``relaxed`` (``results/scale_profile.md``).
+Here the moves follow Bentley ("Fast algorithms for geometric traveling salesman problems",
+1992) and Johnson & McGeoch ("The traveling salesman problem: a case study in local
+optimization", 1997):
+
+* a move must join a node to one of its ``K`` nearest nodes (``neigh``, sorted by cost), and a
+  scan stops at the first neighbour that is no closer than the edge it would replace (the
+  gain criterion: an improving 2-opt move shortens the edge at one of its endpoints);
+* nodes sit in a queue (the don't-look bits): a node whose scan finds nothing leaves it, the
+  endpoints of every edge a move changes rejoin it, so a descent after a double-bridge kick
+  examines the nodes near the kick only;
+* the first improving move found is applied (2-opt by reversing the shorter side of the
+  cycle, Or-opt by rebuilding the array), with ``pos`` kept as the inverse of ``tour``.
+
+The tour is a cycle of local indices ``0 .. L-1`` (the depot is one of them; the caller
+rotates it back to the front).  ``cost`` must be symmetric.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+
+def neighbour_lists(cost: FloatArray, k: int) -> IntArray:
+    """The ``k`` nearest other nodes of every node, nearest first (ties by index)."""
+    size = cost.shape[0]
+    k = min(k, size - 1)
+    masked = cost + np.diag(np.full(size, np.inf))
+    near = np.argpartition(masked, k - 1, axis=1)[:, :k] if k < size - 1 else np.argsort(masked, axis=1)[:, :k]
+    keys = np.take_along_axis(masked, near, axis=1)
+    order = np.lexsort((near, keys), axis=1)
+    return np.ascontiguousarray(np.take_along_axis(near, order, axis=1), dtype=np.int64)
+
+
+@njit(cache=True)
+def _reverse(tour: IntArray, pos: IntArray, x: int, y: int) -> None:  # pragma: no cover - compiled
+    """2-opt on edges ``x`` = (t[x], t[x+1]) and ``y`` (cyclic): reverse the shorter side."""
+    size = tour.shape[0]
+    inner = (y - x) % size  # nodes t[x+1 .. y]
+    if inner <= size - inner:
+        lo, hi, count = (x + 1) % size, y, inner
+    else:
+        lo, hi, count = (y + 1) % size, x, size - inner
+    for _ in range(count // 2):
+        a, b = tour[lo], tour[hi]
+        tour[lo], tour[hi] = b, a
+        pos[b], pos[a] = lo, hi
+        lo = (lo + 1) % size
+        hi = (hi - 1) % size
+
+
+@njit(cache=True)
+def _move_segment(
+    tour: IntArray, pos: IntArray, i: int, s: int, after: int, forward: bool
+) -> None:  # pragma: no cover - compiled
+    """Move the ``s`` nodes from position ``i`` (cyclic) to just after node ``after``.
+
+    ``forward`` keeps their order; otherwise they are inserted reversed.
+    """
+    size = tour.shape[0]
+    seg = np.empty(s, dtype=tour.dtype)
+    for r in range(s):
+        seg[r] = tour[(i + r) % size]
+    out = np.empty(size, dtype=tour.dtype)
+    at = 0
+    for r in range(size - s):
+        v = tour[(i + s + r) % size]
+        out[at] = v
+        at += 1
+        if v == after:
+            for q in range(s):
+                out[at] = seg[q] if forward else seg[s - 1 - q]
+                at += 1
+    for r in range(size):
+        tour[r] = out[r]
+        pos[out[r]] = r
+
+
+@njit(cache=True)
+def _push(queue: IntArray, queued: NDArray[np.bool_], tail: int, v: int) -> int:  # pragma: no cover - compiled
+    if not queued[v]:
+        queued[v] = True
+        queue[tail % queue.shape[0]] = v
+        tail += 1
+    return tail
+
+
+@njit(cache=True)
+def _try_two_opt(
+    cost: FloatArray, tour: IntArray, pos: IntArray, neigh: IntArray, a: int, eps: float
+) -> IntArray:  # pragma: no cover - compiled
+    """First improving 2-opt move adding an edge (a, c), c a neighbour of a; its four endpoints."""
+    size = tour.shape[0]
+    i = pos[a]
+    for side in range(2):  # 0: replace (a, succ a); 1: replace (pred a, a)
+        b = tour[(i + 1) % size] if side == 0 else tour[(i - 1) % size]
+        d_ab = cost[a, b]
+        for r in range(neigh.shape[1]):
+            c = neigh[a, r]
+            d_ac = cost[a, c]
+            if d_ac >= d_ab:
+                break
+            j = pos[c]
+            d = tour[(j + 1) % size] if side == 0 else tour[(j - 1) % size]
+            if c == b or d == a:
+                continue
+            delta = d_ac + cost[b, d] - d_ab - cost[c, d]
+            if delta < -eps:
+                if side == 0:
+                    _reverse(tour, pos, i, j)
+                else:
+                    _reverse(tour, pos, (i - 1) % size, (j - 1) % size)
+                return np.array([a, b, c, d], dtype=np.int64)
+    return np.empty(0, dtype=np.int64)
+
+
+@njit(cache=True)
+def _try_or_opt(
+    cost: FloatArray, tour: IntArray, pos: IntArray, neigh: IntArray, a: int, max_len: int, eps: float
+) -> IntArray:  # pragma: no cover - compiled
+    """First improving move of a segment of 1-``max_len`` nodes ending at ``a`` next to a neighbour of ``a``."""
+    size = tour.shape[0]
+    i_a = pos[a]
+    for s in range(1, max_len + 1):
+        if s + 3 > size:
+            break
+        for end in range(2 if s > 1 else 1):  # a is the segment's first (0) or last (1) node
+            i = i_a if end == 0 else (i_a - s + 1) % size  # segment t[i .. i+s-1]
+            first, last = tour[i], tour[(i + s - 1) % size]
+            p, nx = tour[(i - 1) % size], tour[(i + s) % size]
+            other = last if end == 0 else first
+            gain = cost[p, first] + cost[last, nx] - cost[p, nx]
+            for r in range(neigh.shape[1]):
+                c = neigh[a, r]
+                d_ca = cost[c, a]
+                if d_ca >= gain:
+                    break
+                if (pos[c] - i) % size < s:  # c inside the segment
+                    continue
+                j = pos[c]
+                for side in range(2):  # insert between c and succ c (0) or pred c and c (1)
+                    d = tour[(j + 1) % size] if side == 0 else tour[(j - 1) % size]
+                    if (pos[d] - i) % size < s:
+                        continue
+                    delta = d_ca + cost[other, d] - cost[c, d] - gain
+                    if delta < -eps:
+                        # order after the move: c, a, ..., other, d (side 0) or d, other, ..., a, c (side 1)
+                        a_first = a == first
+                        if side == 0:
+                            _move_segment(tour, pos, i, s, c, a_first)
+                        else:
+                            _move_segment(tour, pos, i, s, d, not a_first)
+                        return np.array([p, nx, first, last, c, d], dtype=np.int64)
+    return np.empty(0, dtype=np.int64)
+
+
+@njit(cache=True)
+def local_search(
+    cost: FloatArray, tour: IntArray, neigh: IntArray, active: IntArray, eps: float, max_moves: int
+) -> IntArray:  # pragma: no cover - compiled
+    """2-opt and Or-opt (1-3 nodes) from the nodes ``active`` until the queue is empty.
+
+    Parameters
+    ----------
+    cost : ndarray, shape (L, L)
+        Symmetric costs between the tour's local indices.
+    tour : ndarray of int, shape (L,)
+        A cyclic order of ``0 .. L-1``; not modified.
+    neigh : ndarray of int, shape (L, K)
+        Nearest nodes of each node, nearest first (:func:`neighbour_lists`).
+    active : ndarray of int
+        The nodes whose don't-look bits start off (all nodes for a fresh descent, the
+        endpoints of the changed edges after a kick).
+    eps : float
+        Least improvement a move must make.
+    max_moves : int
+        Most moves applied.
+
+    Returns
+    -------
+    ndarray of int
+        The improved cyclic order (same nodes).
+    """
+    tour = tour.copy()
+    size = tour.shape[0]
+    pos = np.empty(size, dtype=np.int64)
+    for r in range(size):
+        pos[tour[r]] = r
+    queue = np.empty(size, dtype=np.int64)
+    queued = np.zeros(size, dtype=np.bool_)
+    head, tail = 0, 0
+    for v in active:
+        tail = _push(queue, queued, tail, v)
+    moves = 0
+    while head < tail and moves < max_moves:
+        a = queue[head % size]
+        head += 1
+        queued[a] = False
+        touched = _try_two_opt(cost, tour, pos, neigh, a, eps)
+        if touched.shape[0] == 0:
+            touched = _try_or_opt(cost, tour, pos, neigh, a, 3, eps)
+        if touched.shape[0] == 0:
+            continue
+        moves += 1
+        tail = _push(queue, queued, tail, a)
+        for v in touched:
+            tail = _push(queue, queued, tail, v)
+    return tour
