@@ -30,15 +30,37 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
-def neighbour_lists(cost: FloatArray, k: int) -> IntArray:
-    """The ``k`` nearest other nodes of every node, nearest first (ties by index)."""
+@njit(cache=True)
+def neighbour_lists(cost: FloatArray, k: int) -> IntArray:  # pragma: no cover - compiled
+    """The ``k`` nearest other nodes of every node, nearest first (ties: lower index first).
+
+    One pass per row keeping the ``k`` best by insertion: ``O(L^2 k)`` at worst, but the
+    long-tour search calls it after every re-route, where ``argpartition`` on the ``L x L``
+    block cost more than the descents themselves.
+    """
     size = cost.shape[0]
     k = min(k, size - 1)
-    masked = cost + np.diag(np.full(size, np.inf))
-    near = np.argpartition(masked, k - 1, axis=1)[:, :k] if k < size - 1 else np.argsort(masked, axis=1)[:, :k]
-    keys = np.take_along_axis(masked, near, axis=1)
-    order = np.lexsort((near, keys), axis=1)
-    return np.ascontiguousarray(np.take_along_axis(near, order, axis=1), dtype=np.int64)
+    out = np.empty((size, k), dtype=np.int64)
+    keys = np.empty(k, dtype=np.float64)
+    for v in range(size):
+        filled = 0
+        for u in range(size):
+            if u == v:
+                continue
+            c = cost[v, u]
+            if filled == k and c >= keys[k - 1]:
+                continue
+            at = filled if filled < k else k - 1
+            while at > 0 and keys[at - 1] > c:
+                if at < k:
+                    keys[at] = keys[at - 1]
+                    out[v, at] = out[v, at - 1]
+                at -= 1
+            keys[at] = c
+            out[v, at] = u
+            if filled < k:
+                filled += 1
+    return out
 
 
 @njit(cache=True)
