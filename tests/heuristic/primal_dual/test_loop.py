@@ -64,6 +64,23 @@ def test_loop_gives_the_results_of_the_python_loop(case: tuple, want: tuple) -> 
     assert (res.edge_events, res.bound_events, res.time, _digest(res)) == want
 
 
+# equal weights and speeds: bound events deactivate components of many targets, whose rows
+# kernels.update_component rewrites from their column lists; the values are those of the
+# compiled loop before the trees and column lists (commit 0aa994b)
+BIG_COMPONENTS = [
+    ((150, 8, 1), (1163, 108, 0.04933665715040947, "5008ce11ee33a716")),
+    ((200, 10, 2), (1864, 133, 0.035084099125322975, "774e42f60ae06bcb")),
+]
+
+
+@pytest.mark.parametrize(("case", "want"), BIG_COMPONENTS)
+def test_rewrites_of_large_components_keep_the_results(case: tuple, want: tuple) -> None:
+    n, m, seed = case
+    inst = generate_instance(n, m, seed=seed)
+    res = PrimalDualForest([pd_costs(inst, k) for k in range(m)], [1.0 / m] * m).run()
+    assert (res.edge_events, res.bound_events, res.time, _digest(res)) == want
+
+
 def test_forests_of_a_small_case() -> None:
     costs, weights = _chain(8, 3, 1, "monotone")
     res = PrimalDualForest(costs, weights).run()

@@ -19,7 +19,11 @@ matrix is now implicit, entry for entry the same:
   cached minimum is a lower bound, exact while the entry it points at still equals it.
   The earliest row whose cache is exact holds the event; stale rows met on the way are
   recomputed.  Same event (ties: lowest row, then lowest column) as ``argmin`` over the
-  whole matrix, at ``O(N)`` instead of ``O(N^2)`` per event.
+  whole matrix, at ``O(N)`` instead of ``O(N^2)`` per event (:func:`next_edge`; the loop
+  finds the earliest row from a tournament tree instead, :func:`.selection.next_edge`).
+* a rewrite of many rows of one component reads only the columns that can be finite
+  (:func:`update_component`), and an inactive row only the active targets
+  (:func:`row_least_any`).
 * the first row minima come from the few nearest targets of each row (:func:`nearest`,
   once per cost matrix), not from all ``N^2`` entries in every trial.
 
@@ -104,7 +108,7 @@ def first_min(buf: FloatArray) -> tuple[float, int]:  # pragma: no cover - compi
 
 
 @njit(cache=True)
-def _row(
+def row_least(
     block: FloatArray,
     drow: FloatArray,
     dcol: FloatArray,
@@ -140,6 +144,89 @@ def _row(
 
 
 @njit(cache=True)
+def active_columns(act_v: FloatArray, cols: IntArray, meta: IntArray) -> int:  # pragma: no cover - compiled
+    """The number of active targets, listed ascending in ``cols``; relisted first when ``meta[1]`` says stale.
+
+    ``meta[0]`` keeps the count; whoever changes ``act_v`` sets ``meta[1] = 1``.
+    """
+    if meta[1]:
+        k = 0
+        for j in range(act_v.shape[0] - 1):
+            if act_v[j] > 0:
+                cols[k] = j
+                k += 1
+        meta[0] = k
+        meta[1] = 0
+    return meta[0]
+
+
+@njit(cache=True)
+def row_least_inactive(
+    block: FloatArray,
+    drow: FloatArray,
+    dcol: FloatArray,
+    weight: float,
+    alpha: FloatArray,
+    act_v: FloatArray,
+    comp: IntArray,
+    wrow: IntArray,
+    i: int,
+    buf: FloatArray,
+    cols: IntArray,
+    count: int,
+) -> tuple[float, int]:  # pragma: no cover - compiled
+    """:func:`row_least` of an inactive row ``i`` from the active targets ``cols[:count]`` (ascending).
+
+    Only active columns are finite in an inactive row (the depot's, last, is read as
+    :func:`row_least` reads it), so late in the loop, with few targets still growing, the
+    row costs ``O(count)``.  Entry for entry :func:`row_least`'s expression; the first least
+    column as :func:`first_min` keeps it; an all-``inf`` row gives column 0.
+    """
+    n = comp.shape[0] - 1
+    wi, ci, ai = wrow[i], comp[i], alpha[i]
+    inf = np.inf
+    crow = drow if i == n else block[i]
+    for q in range(count):
+        j = cols[q]
+        tt = (weight * crow[j] - ai - alpha[j]) + 0.0
+        buf[q] = inf if (wrow[j] > wi) | (comp[j] == ci) else tt
+    best, arg = inf, 0
+    if count > 0:
+        best, at = first_min(buf[:count])
+        arg = cols[at]
+    if i != n:
+        e = tight_time(block, drow, dcol, weight, alpha, act_v, comp, wrow, i, n)
+        if e < best:
+            best, arg = e, n
+    if best == inf:
+        arg = 0
+    return best, arg
+
+
+@njit(cache=True)
+def row_least_any(
+    block: FloatArray,
+    drow: FloatArray,
+    dcol: FloatArray,
+    weight: float,
+    alpha: FloatArray,
+    act_v: FloatArray,
+    comp: IntArray,
+    wrow: IntArray,
+    i: int,
+    buf: FloatArray,
+    cols: IntArray,
+    meta: IntArray,
+) -> tuple[float, int]:  # pragma: no cover - compiled
+    """:func:`row_least`; from the active targets (:func:`active_columns`) when ``i`` is inactive and few grow."""
+    if act_v[i] <= 0:
+        count = active_columns(act_v, cols, meta)
+        if 4 * count <= 3 * (comp.shape[0] - 1):  # a gathered entry costs about 1.4 full-row entries
+            return row_least_inactive(block, drow, dcol, weight, alpha, act_v, comp, wrow, i, buf, cols, count)
+    return row_least(block, drow, dcol, weight, alpha, act_v, comp, wrow, i, buf)
+
+
+@njit(cache=True)
 def update_rows(
     row_min: FloatArray,
     row_arg: IntArray,
@@ -163,7 +250,79 @@ def update_rows(
         wrow[idx[q]] = stamp
     for q in range(idx.shape[0]):
         i = idx[q]
-        row_min[i], row_arg[i] = _row(block, drow, dcol, weight, alpha, act_v, comp, wrow, i, buf)
+        row_min[i], row_arg[i] = row_least(block, drow, dcol, weight, alpha, act_v, comp, wrow, i, buf)
+
+
+@njit(cache=True)
+def update_component(
+    row_min: FloatArray,
+    row_arg: IntArray,
+    wrow: IntArray,
+    stamp: int,
+    block: FloatArray,
+    drow: FloatArray,
+    dcol: FloatArray,
+    weight: float,
+    alpha: FloatArray,
+    act_v: FloatArray,
+    comp: IntArray,
+    idx: IntArray,
+    buf: FloatArray,
+    cols: IntArray,
+    work: FloatArray,
+) -> None:  # pragma: no cover - compiled
+    """:func:`update_rows` for many rows of one component, reading only the columns that can be finite.
+
+    The fresh rows share their mask: the new stamp retires none of their columns, their own
+    component's columns are ``inf``, and an inactive row sees only active columns.  Those
+    columns are listed once, ascending, in ``cols`` (with their duals and rates in ``work``,
+    ``(2, N)``), and each row evaluates them alone: ``O(|rows| (N - |C|))`` instead of
+    ``O(|rows| N)``, where a bound event deactivates a component of hundreds of targets.
+    Entry for entry the expression of :func:`row_least`, and the first least column as
+    :func:`first_min` keeps it, so the row minima are identical.  A row of another component or
+    activity (none in the loop) falls back to :func:`row_least`.
+    """
+    size = comp.shape[0]
+    n = size - 1
+    for q in range(idx.shape[0]):
+        wrow[idx[q]] = stamp
+    if idx.shape[0] == 0:
+        return
+    ci, ai0 = comp[idx[0]], act_v[idx[0]]
+    active = ai0 > 0
+    col_alpha, col_rate = work[0], work[1]
+    nj = 0
+    for j in range(n):  # the targets; the depot column (the vehicle's own costs) comes last, below
+        if comp[j] != ci and (active or act_v[j] > 0):
+            cols[nj] = j
+            col_alpha[nj] = alpha[j]
+            col_rate[nj] = 0.5 if act_v[j] > 0 else 1.0
+            nj += 1
+    dense = 4 * nj > 3 * n  # a gathered entry costs about 1.4 full-row entries (measured)
+    for q in range(idx.shape[0]):
+        i = idx[q]
+        if dense or comp[i] != ci or act_v[i] != ai0:
+            row_min[i], row_arg[i] = row_least(block, drow, dcol, weight, alpha, act_v, comp, wrow, i, buf)
+            continue
+        crow = drow if i == n else block[i]
+        ai = alpha[i]
+        if active:
+            for k in range(nj):
+                buf[k] = (weight * crow[cols[k]] - ai - col_alpha[k]) * col_rate[k]
+        else:
+            for k in range(nj):
+                buf[k] = (weight * crow[cols[k]] - ai - col_alpha[k]) + 0.0
+        best, arg = np.inf, 0
+        if nj > 0:
+            best, at = first_min(buf[:nj])
+            arg = cols[at]
+        if i != n:  # the depot column, last: it wins only when strictly less (first of ties)
+            e = tight_time(block, drow, dcol, weight, alpha, act_v, comp, wrow, i, n)
+            if e < best:
+                best, arg = e, n
+        if best == np.inf:
+            arg = 0  # an all-inf row: first_min's column 0
+        row_min[i], row_arg[i] = best, arg
 
 
 @njit(cache=True)
@@ -180,13 +339,17 @@ def next_edge(
     comp: IntArray,
     buf: FloatArray,
 ) -> tuple[float, int, int]:  # pragma: no cover - compiled
-    """The least entry of the tight-time matrix (ties: lowest row, then lowest column) from the row cache."""
+    """The least entry of the tight-time matrix (ties: lowest row, then lowest column) from the row cache.
+
+    Scans ``row_min`` for the earliest row; :func:`.selection.next_edge` is the same search
+    with a tournament tree, which the loop uses.
+    """
     while True:
         i = first_min(row_min)[1]
         j = row_arg[i]
         if tight_time(block, drow, dcol, weight, alpha, act_v, comp, wrow, i, j) == row_min[i]:
             return row_min[i], i, j
-        row_min[i], row_arg[i] = _row(block, drow, dcol, weight, alpha, act_v, comp, wrow, i, buf)
+        row_min[i], row_arg[i] = row_least(block, drow, dcol, weight, alpha, act_v, comp, wrow, i, buf)
 
 
 @njit(cache=True)
@@ -273,4 +436,4 @@ def first_rows(
             best, arg = e, n
         row_min[i] = best
         row_arg[i] = arg
-    row_min[n], row_arg[n] = _row(block, drow, dcol, weight, alpha, act_v, comp, wrow, n, buf)
+    row_min[n], row_arg[n] = row_least(block, drow, dcol, weight, alpha, act_v, comp, wrow, n, buf)

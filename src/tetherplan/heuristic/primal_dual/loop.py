@@ -12,7 +12,10 @@ and calls :func:`advance`; its module docstring states the algorithm.  Here ever
   ``Y(C) = y0 + act t``, ``cum(C) = c0 + act t``, ``bound(C) = b0 + rate t``;
 * the times at which edges between two components become tight are an implicit matrix
   per vehicle with a cached minimum per row and a stamp per row rewrite (:mod:`.kernels`);
-  ``gap[p]`` holds the bound-event time per slot.
+  ``gap[p]`` holds the bound-event time per slot;
+* after an event only the vehicles it touched look for their next events, each from a
+  tournament tree over its row minima and one over its gaps (:mod:`.selection`), so
+  :func:`advance` compares ``m`` candidates per event.
 
 Every step is the same floating-point operation in the same order as the Python loop this
 replaced (commit 794a348, ``forest.py`` and ``growth.py``), and every scan keeps its first
@@ -28,7 +31,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from . import kernels
+from . import kernels, selection
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -85,14 +88,16 @@ class LoopState(NamedTuple):
     (components), ``par`` (slot of the previous vehicle holding this slot, or -1), ``alive``,
     ``marked``, ``act`` (per slot), ``act_v`` (per vertex), ``alpha, y0, c0, b0, rate, gap``
     (module docstring); ``row_min, row_arg, wrow`` and the last stamp ``stamps[p]`` of the
-    tight times (:mod:`.kernels`); the fields of a
+    tight times (:mod:`.kernels`); the trees ``row_tree, gap_tree`` ``(m, 2 P)`` over
+    ``row_min`` and ``gap``, and the active targets ``active[p, :active_meta[p, 0]]``
+    (relisted when ``active_meta[p, 1]`` is set, :func:`.kernels.active_columns`); the fields of a
     :class:`CostStack`, with ``layer[p]`` the matrix of position ``p`` and ``weight[p]`` its
     ``W_p``.  The next event of each vehicle: ``edge_t, edge_i, edge_j, bound_t, bound_c``
     ``(m,)``.  ``cover[v]`` counts the depot trees holding target ``v``; ``clock[0]`` is ``t``;
     ``counts`` holds the edge events, bound events, covered targets and history length.  The
     dual history: ``hist_p, hist_head, hist_len, hist_y`` and ``hist_total[p]`` (their sum, in
-    order).  ``forest[p, :forest_len[p]]`` are the edges of vehicle ``p``.  ``scratch`` and
-    ``buf`` are work space.
+    order).  ``forest[p, :forest_len[p]]`` are the edges of vehicle ``p``.  ``scratch``,
+    ``cols``, ``buf`` and ``work`` are work space.
     """
 
     cost: FloatArray
@@ -106,6 +111,7 @@ class LoopState(NamedTuple):
     weight: FloatArray
     row_min: FloatArray
     row_arg: IntArray
+    row_tree: IntArray
     wrow: IntArray
     stamps: IntArray
     comp: IntArray
@@ -124,6 +130,7 @@ class LoopState(NamedTuple):
     b0: FloatArray
     rate: FloatArray
     gap: FloatArray
+    gap_tree: IntArray
     edge_t: FloatArray
     edge_i: IntArray
     edge_j: IntArray
@@ -140,7 +147,11 @@ class LoopState(NamedTuple):
     forest: IntArray
     forest_len: IntArray
     scratch: IntArray
+    cols: IntArray
+    active: IntArray
+    active_meta: IntArray
     buf: FloatArray
+    work: FloatArray
 
 
 def new_state(costs: CostStack, layer: IntArray, weight: FloatArray) -> LoopState:
@@ -150,6 +161,7 @@ def new_state(costs: CostStack, layer: IntArray, weight: FloatArray) -> LoopStat
     """
     m, N = len(layer), costs.cost.shape[1]
     n = N - 1
+    tree = selection.tree_size(N)
     ar = np.arange(N, dtype=np.int64)
     act = np.ones((m, N))
     act[:, n] = 0.0  # Algorithm 2, line 5: the depot does not grow
@@ -169,6 +181,7 @@ def new_state(costs: CostStack, layer: IntArray, weight: FloatArray) -> LoopStat
         weight=np.asarray(weight, dtype=np.float64),
         row_min=np.empty((m, N)),
         row_arg=np.empty((m, N), dtype=np.int64),
+        row_tree=np.empty((m, tree), dtype=np.int64),
         wrow=np.zeros((m, N), dtype=np.int64),
         stamps=np.zeros(m, dtype=np.int64),
         comp=np.tile(ar, (m, 1)),
@@ -187,6 +200,7 @@ def new_state(costs: CostStack, layer: IntArray, weight: FloatArray) -> LoopStat
         b0=np.zeros((m, N)),
         rate=rate,
         gap=np.full((m, N), np.inf),
+        gap_tree=np.empty((m, tree), dtype=np.int64),
         edge_t=np.full(m, np.inf),
         edge_i=np.zeros(m, dtype=np.int64),
         edge_j=np.zeros(m, dtype=np.int64),
@@ -203,37 +217,14 @@ def new_state(costs: CostStack, layer: IntArray, weight: FloatArray) -> LoopStat
         forest=np.empty((m, N, 2), dtype=np.int64),
         forest_len=np.zeros(m, dtype=np.int64),
         scratch=np.zeros((4, N), dtype=np.int64),
+        cols=np.empty(N, dtype=np.int64),
+        active=np.empty((m, N), dtype=np.int64),
+        active_meta=np.tile(np.array([0, 1], dtype=np.int64), (m, 1)),
         buf=np.empty(N),
+        work=np.empty((2, N)),
     )
-    _start(state)
+    selection.start(state)
     return state
-
-
-@njit(cache=True)
-def _start(s: LoopState) -> None:  # pragma: no cover - compiled
-    """The first row minima and events."""
-    m = s.comp.shape[0]
-    for p in range(m):
-        k = s.layer[p]
-        g = s.group[k]
-        kernels.first_rows(
-            s.row_min[p],
-            s.row_arg[p],
-            s.cost[s.reps[g]],
-            s.drow[k],
-            s.dcol[k],
-            s.weight[p],
-            s.alpha[p],
-            s.act_v[p],
-            s.comp[p],
-            s.wrow[p],
-            s.ptr[g],
-            s.idx,
-            s.buf,
-        )
-    for p in range(m):
-        _refresh_edge(s, p)
-        _refresh_bound(s, p)
 
 
 @njit(cache=True)
@@ -256,43 +247,13 @@ def members(s: LoopState, p: int, c: int) -> IntArray:  # pragma: no cover - com
 
 
 @njit(cache=True)
-def _refresh_edge(s: LoopState, p: int) -> None:  # pragma: no cover - compiled
-    k = s.layer[p]
-    block, drow, dcol = s.cost[s.reps[s.group[k]]], s.drow[k], s.dcol[k]
-    tt, i, j = kernels.next_edge(
-        s.row_min[p],
-        s.row_arg[p],
-        s.wrow[p],
-        block,
-        drow,
-        dcol,
-        s.weight[p],
-        s.alpha[p],
-        s.act_v[p],
-        s.comp[p],
-        s.buf,
-    )
-    s.edge_t[p] = tt
-    s.edge_i[p] = i
-    s.edge_j[p] = j
-
-
-@njit(cache=True)
-def _refresh_bound(s: LoopState, p: int) -> None:  # pragma: no cover - compiled
-    if p < 0 or p >= s.comp.shape[0] - 1:
-        return
-    c = kernels.first_min(s.gap[p])[1]
-    s.bound_t[p] = s.gap[p, c]
-    s.bound_c[p] = c
-
-
-@njit(cache=True)
 def _sync_gap(s: LoopState, p: int, c: int) -> None:  # pragma: no cover - compiled
     """Bound-event time of slot ``c``: finite only for an active slot with no active child."""
     if p < s.comp.shape[0] - 1 and s.alive[p, c] and s.act[p, c] > 0 and s.rate[p, c] == 0:
         s.gap[p, c] = s.b0[p, c] - s.c0[p, c]  # tight when c0 + t = b0 (rate 0)
     else:
         s.gap[p, c] = np.inf
+    selection.update(s.gap_tree[p], s.gap[p], c)
 
 
 @njit(cache=True)
@@ -301,28 +262,6 @@ def _change_rate(s: LoopState, p: int, c: int, delta: float, t: float) -> None: 
     s.b0[p, c] -= delta * t
     s.rate[p, c] += delta
     _sync_gap(s, p, c)
-
-
-@njit(cache=True)
-def _rewrite(s: LoopState, p: int, rows: IntArray) -> None:  # pragma: no cover - compiled
-    """Fresh tight times of the vertices ``rows`` of one component (their duals already updated)."""
-    s.stamps[p] += 1
-    k = s.layer[p]
-    kernels.update_rows(
-        s.row_min[p],
-        s.row_arg[p],
-        s.wrow[p],
-        s.stamps[p],
-        s.cost[s.reps[s.group[k]]],
-        s.drow[k],
-        s.dcol[k],
-        s.weight[p],
-        s.alpha[p],
-        s.act_v[p],
-        s.comp[p],
-        rows,
-        s.buf,
-    )
 
 
 @njit(cache=True)
@@ -337,6 +276,7 @@ def _deactivate(s: LoopState, p: int, slots: IntArray) -> None:  # pragma: no co
         s.y0[p, c] += t
         s.c0[p, c] += t
         s.act[p, c] = 0.0
+        s.active_meta[p, 1] = 1  # act_v changes below
         _sync_gap(s, p, c)
         if p > 0 and s.par[p, c] >= 0:
             _change_rate(s, p - 1, s.par[p, c], -1.0, t)
@@ -353,10 +293,10 @@ def _deactivate(s: LoopState, p: int, slots: IntArray) -> None:  # pragma: no co
     for q in range(k):  # after all activities changed, so that every pair is fresh
         c = done[q]
         size = _members(s, p, c, rows)
-        _rewrite(s, p, rows[:size])
-    _refresh_edge(s, p)
-    _refresh_bound(s, p)
-    _refresh_bound(s, p - 1)
+        selection.rewrite(s, p, rows[:size])
+    selection.refresh_edge(s, p)
+    selection.refresh_bound(s, p)
+    selection.refresh_bound(s, p - 1)
 
 
 @njit(cache=True)
@@ -437,6 +377,8 @@ def _edge_event(s: LoopState, p: int, i: int, j: int, cascade: bool) -> None:  #
         head_rows, n_rows = head_c, size_c
     else:
         head_rows, n_rows = head_d, size_d
+    if act_c != new_act or act_d != new_act:
+        s.active_meta[p, 1] = 1  # act_v changes below
     if act_c != new_act:
         v = head_c
         for _ in range(size_c):
@@ -456,7 +398,7 @@ def _edge_event(s: LoopState, p: int, i: int, j: int, cascade: bool) -> None:  #
     for q in range(n_rows):
         rows[q] = v
         v = s.nxt[p, v]
-    _rewrite(s, p, rows[:n_rows])
+    selection.rewrite(s, p, rows[:n_rows])
     n_kids = 0
     if p < m - 1:
         q1 = p + 1
@@ -496,9 +438,9 @@ def _edge_event(s: LoopState, p: int, i: int, j: int, cascade: bool) -> None:  #
                     n_kids += 1
     _sync_gap(s, p, c)
     _sync_gap(s, p, d)
-    _refresh_edge(s, p)
-    _refresh_bound(s, p)
-    _refresh_bound(s, p - 1)
+    selection.refresh_edge(s, p)
+    selection.refresh_bound(s, p)
+    selection.refresh_bound(s, p - 1)
     if n_kids:
         _deactivate(s, p + 1, s.scratch[SLOTS][:n_kids])
     if has_depot and cascade:
