@@ -8,7 +8,7 @@ twice with the same kicks, restarts and seed: once with the full best-improvemen
 
 Usage::
 
-    python benchmarks/long_tour_bench.py --lengths 100 200 333 --seeds 5 --out results/routing_long.csv
+    python benchmarks/long_tour_bench.py --lengths 60 80 100 200 333 --seeds 8 --out results/routing_long.csv
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ def _timed(cost, nodes, seed, kicks, long_tour):  # type: ignore[no-untyped-def]
 
 def main(argv: Sequence[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--lengths", type=int, nargs="+", default=[100, 200, 333])
+    ap.add_argument("--lengths", type=int, nargs="+", default=[60, 80, 100, 200, 333])
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--kicks", type=int, default=routing.DEFAULT_KICKS)
     ap.add_argument("--out", type=Path, default=Path("results/routing_long.csv"))

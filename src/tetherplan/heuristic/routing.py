@@ -44,9 +44,10 @@ DEFAULT_RESTARTS = 8  # starts of the search: nearest neighbour, then seeded ran
 # n = 333 (n = 1000, m = 3) was 97 % of `relaxed` (results/scale_profile.md)
 RANDOM_START_LIMIT = 120
 # above this many nodes the descents use neighbour lists and don't-look bits
-# (:mod:`.routing_neighbours`) instead of the O(L^2)-per-move full scans; no tour of the paper's
-# sizes (n <= 100, m >= 3) is this long, so their plans are those of the full scans
-LONG_TOUR = 80
+# (:mod:`.routing_neighbours`) instead of the O(L^2)-per-move full scans (same tour cost on
+# average at 45-333 nodes: benchmarks/long_tour_bench.py); no tour of the paper's sizes is this
+# long (`relaxed` on n = 100, m = 3, seeds 0-99: at most 42 targets), so their plans are unchanged
+LONG_TOUR = 50
 NEIGHBOURS = 10  # candidate neighbours per node in the long-tour search
 MAX_MOVES = 100_000
 
