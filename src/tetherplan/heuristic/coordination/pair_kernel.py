@@ -19,7 +19,8 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from .tri_distance import _cross, _dot, segment_distance
+from . import tri_scalar
+from .tri_distance import _cross, _dot
 
 FloatArray = NDArray[np.float64]
 _EPS = 1e-30
@@ -75,7 +76,10 @@ def _roots(c2: float, c1: float, c0: float, hi: float, scale: float) -> tuple[bo
 def _dist(
     d_i: FloatArray, a_i: FloatArray, v_i: FloatArray, d_j: FloatArray, a_j: FloatArray, v_j: FloatArray, t: float
 ) -> float:  # pragma: no cover  # noqa: E501
-    return segment_distance(d_i, a_i + v_i * t, d_j, a_j + v_j * t)
+    # tri_distance.segment_distance(d_i, a_i + v_i * t, d_j, a_j + v_j * t), without allocating
+    p_i = (a_i[0] + v_i[0] * t, a_i[1] + v_i[1] * t, a_i[2] + v_i[2] * t)
+    p_j = (a_j[0] + v_j[0] * t, a_j[1] + v_j[1] * t, a_j[2] + v_j[2] * t)
+    return tri_scalar.segment_distance(tri_scalar.vec(d_i), p_i, tri_scalar.vec(d_j), p_j)
 
 
 @njit(cache=True)
@@ -111,6 +115,21 @@ def _first_below(
 
 
 @njit(cache=True)
+def pair_grid(
+    traj_i: FloatArray, traj_j: FloatArray, horizon: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:  # pragma: no cover - compiled
+    """The pair's time grid (both trajectories' times, 0 and ``horizon``) and both places on it."""
+    times = np.unique(np.concatenate((traj_i[:, 0], traj_j[:, 0])))
+    times = np.unique(np.concatenate((times[times <= horizon], np.array([0.0, horizon]))))
+    p_i, p_j = _positions(traj_i, times), _positions(traj_j, times)
+    if times.shape[0] == 1:  # nobody moves at all
+        times = np.zeros(2)
+        p_i = np.vstack((p_i, p_i))
+        p_j = np.vstack((p_j, p_j))
+    return times, p_i, p_j
+
+
+@njit(cache=True)
 def pair_hit(
     traj_i: FloatArray,
     traj_j: FloatArray,
@@ -124,17 +143,33 @@ def pair_hit(
     until: float,
 ) -> tuple[bool, float, float, float]:  # pragma: no cover - compiled
     """``(found, time, distance, interval end)`` of the pair's first violation, as the checker finds it."""
-    times = np.unique(np.concatenate((traj_i[:, 0], traj_j[:, 0])))
-    times = np.unique(np.concatenate((times[times <= horizon], np.array([0.0, horizon]))))
-    p_i, p_j = _positions(traj_i, times), _positions(traj_j, times)
+    times, p_i, p_j = pair_grid(traj_i, traj_j, horizon)
+    return grid_hit(times, p_i, p_j, d_i, d_j, horizon, clearance, tol, start, after, until)
+
+
+@njit(cache=True)
+def grid_hit(
+    times: FloatArray,
+    p_i: FloatArray,
+    p_j: FloatArray,
+    d_i: FloatArray,
+    d_j: FloatArray,
+    horizon: float,
+    clearance: float,
+    tol: float,
+    start: float,
+    after: float,
+    until: float,
+) -> tuple[bool, float, float, float]:  # pragma: no cover - compiled
+    """:func:`pair_hit` on the grid of :func:`pair_grid` (which a caller may keep while the pair is unchanged)."""
     min_width = 1e-12 * max(1.0, horizon)
-    if times.shape[0] == 1:  # nobody moves at all
-        times = np.zeros(2)
-        p_i = np.vstack((p_i, p_i))
-        p_j = np.vstack((p_j, p_j))
-    for s in range(times.shape[0] - 1):
+    # the grid is sorted: intervals beginning at or before ``after`` or after ``until`` are skipped
+    first = np.searchsorted(times, after, side="right") if after > -np.inf else 0
+    for s in range(first, times.shape[0] - 1):
         t0, t1 = times[s], times[s + 1]
-        if not (t1 >= start and t0 > after and t0 <= until):
+        if t0 > until:
+            break
+        if not (t1 >= start and t0 > after):
             continue
         gap2 = 0.0
         for c in range(3):

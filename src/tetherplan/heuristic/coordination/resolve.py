@@ -32,7 +32,7 @@ from ...instance import Instance
 from ..sequential import sequential_waits
 from .cable_planes import CablePlanes
 from .conflicts import ConflictFinder
-from .move import apply_move, best_insertion, route_modification
+from .move import Insertions, apply_move, best_insertion, route_modification
 from .schedule import Schedule
 from .wait import apply_wait, node_id, time_scheduling
 
@@ -96,7 +96,9 @@ def resolve(instance: Instance, routes: list[list[int]], mode: str, params: Reso
     out = Resolution(schedule, mode)
     planes = CablePlanes(instance)
     finder = ConflictFinder(instance)  # the checker's first_tether_violation, incrementally
-    costs = [instance.cost_matrix(k) for k in range(instance.m)]
+    # only route modification needs the travel-time matrices (one per vehicle, O(n^2) each)
+    costs = [instance.cost_matrix(k) for k in range(instance.m)] if mode != "ts" else []
+    insertions = Insertions(schedule, costs)
     visited = {schedule.key()}
     start = 0.0
     cap = params.cap(instance)
@@ -120,7 +122,7 @@ def resolve(instance: Instance, routes: list[list[int]], mode: str, params: Reso
         wait = time_scheduling(schedule, timings, planes, i, j, t_star, priority)
         move = None
         if mode in ("proposed", "rm"):
-            move = route_modification(schedule, timings, planes, costs, i, j, t_star, visited)
+            move = route_modification(schedule, timings, planes, costs, i, j, t_star, visited, insertions)
         use_move = move is not None and (mode == "rm" or wait is None or move.makespan <= wait.makespan)
         if use_move:
             assert move is not None

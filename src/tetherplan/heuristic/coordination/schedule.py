@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 from ...instance import Instance
 from ...plan import Plan
+from .clock import arrive_depart
 
 FloatArray = NDArray[np.float64]
 
@@ -72,13 +73,10 @@ class Schedule:
         pts = np.vstack([inst.depots[k], inst.targets[route], inst.depots[k]]) if route else inst.depots[k : k + 1]
         service = np.concatenate([[0.0], inst.service_time[route], [0.0]]) if route else np.zeros(1)
         travel = np.linalg.norm(np.diff(pts, axis=0), axis=1) / inst.speed[k]
-        arrive = np.zeros(len(pts))
-        depart = np.zeros(len(pts))
-        for node in range(len(pts)):
-            if node > 0:
-                arrive[node] = depart[node - 1] + travel[node - 1]
-            last = node == len(pts) - 1
-            depart[node] = arrive[node] + (0.0 if last else service[node] + self.waits[k][node])
+        waits = np.zeros(len(pts))
+        given = min(len(self.waits[k]), len(pts) - 1)  # the last node has no wait
+        waits[:given] = self.waits[k][:given]
+        arrive, depart = arrive_depart(travel, service, waits)  # the node-by-node clock, compiled
         return Timing(pts, arrive, depart)
 
     def timings(self) -> list[Timing]:

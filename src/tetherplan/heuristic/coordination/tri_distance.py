@@ -15,11 +15,15 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.typed import Dict
 from numpy.typing import NDArray
+
+from . import tri_scalar
 
 FloatArray = NDArray[np.float64]
 _EPS = 1e-30  # as in tetherplan.geometry
 _PARALLEL = 1e-12
+_ID_SPAN = np.int64(1) << 31  # leg ids (see cable_planes.CablePlanes.route_legs) stay below it
 
 
 @njit(cache=True)
@@ -185,6 +189,108 @@ def last_conflict(tri: FloatArray, others: FloatArray, lowest: int, threshold: f
             gap2 += g * g
         if math.sqrt(gap2) > threshold:
             continue
-        if triangle_distance(tri, others[q]) <= threshold:
+        if tri_scalar.triangle_distance(tri, others[q]) <= threshold:  # the same value, allocation-free
             return q
     return -1
+
+
+@njit(cache=True)
+def reach_down(
+    y_tris: FloatArray, high: int, low: int, ahead: FloatArray, home: FloatArray, reach: int, threshold: float
+) -> int:  # pragma: no cover - compiled
+    """Time scheduling's scan (:func:`.wait.yield_option`) over the legs ``high`` down to ``low`` of ``y_tris``.
+
+    For each leg in turn: -2 if it comes within ``threshold`` of a triangle of ``home``;
+    otherwise ``reach`` becomes the larger of itself and the last triangle of ``ahead``
+    beyond ``reach`` the leg comes within ``threshold`` of.  Returns the final ``reach``.
+    """
+    for ly in range(high, low - 1, -1):
+        if last_conflict(y_tris[ly], home, 0, threshold) >= 0:
+            return -2
+        reach = max(reach, last_conflict(y_tris[ly], ahead, reach + 1, threshold))
+    return reach
+
+
+@njit(cache=True)
+def segment_meets_any(
+    p0: FloatArray, p1: FloatArray, tris: FloatArray, rows: NDArray[np.int64], threshold: float
+) -> int:  # pragma: no cover - compiled
+    """1 if segment ``p0 p1`` comes within ``threshold`` of a triangle ``tris[rows]``, else 0; -1: ask the caller.
+
+    The test of :meth:`.cable_planes.CablePlanes.tether_conflicts_leg` (bounding boxes, then the
+    exact distance), over many triangles at once.  The caller's box test takes
+    ``np.linalg.norm`` of the gap, whose rounding may differ from the sum here; where that
+    could change the side of ``threshold`` a gap falls on, -1 hands the question back.
+    """
+    lo, hi = np.empty(3), np.empty(3)
+    for c in range(3):
+        lo[c] = min(p0[c], p1[c])
+        hi[c] = max(p0[c], p1[c])
+    for q in rows:
+        gap2 = 0.0
+        for c in range(3):
+            o_lo = min(tris[q, 0, c], tris[q, 1, c], tris[q, 2, c])
+            o_hi = max(tris[q, 0, c], tris[q, 1, c], tris[q, 2, c])
+            g = max(0.0, max(o_lo - hi[c], lo[c] - o_hi))
+            gap2 += g * g
+        gap = math.sqrt(gap2)
+        if abs(gap - threshold) <= 1e-9 * max(threshold, gap):
+            return -1
+        if gap > threshold:
+            continue
+        if tri_scalar.segment_triangle_distance(p0, p1, tris[q]) <= threshold:
+            return 1
+    return 0
+
+
+@njit(cache=True)
+def _meets(
+    tri: FloatArray, tri_id: np.int64, other: FloatArray, other_id: np.int64, threshold: float, memo: Dict
+) -> bool:  # pragma: no cover - compiled
+    """``last_conflict``'s test of one pair (box, then exact distance), remembered by the legs' ids.
+
+    The key keeps the order of the pair (``tri`` first), so a remembered answer is the
+    answer of the very same computation.
+    """
+    gap2 = 0.0
+    for c in range(3):
+        lo = min(tri[0, c], tri[1, c], tri[2, c])
+        hi = max(tri[0, c], tri[1, c], tri[2, c])
+        o_lo = min(other[0, c], other[1, c], other[2, c])
+        o_hi = max(other[0, c], other[1, c], other[2, c])
+        g = max(0.0, max(o_lo - hi, lo - o_hi))
+        gap2 += g * g
+    if math.sqrt(gap2) > threshold:
+        return False
+    key = tri_id * _ID_SPAN + other_id
+    hit = memo.get(key, np.int8(-1))
+    if hit < 0:
+        hit = np.int8(1) if tri_scalar.triangle_distance(tri, other) <= threshold else np.int8(0)
+        memo[key] = hit
+    return hit == 1
+
+
+@njit(cache=True)
+def reach_down_memo(
+    y_tris: FloatArray,
+    y_ids: NDArray[np.int64],
+    high: int,
+    low: int,
+    ahead: FloatArray,
+    ahead_ids: NDArray[np.int64],
+    home: FloatArray,
+    home_id: np.int64,
+    reach: int,
+    threshold: float,
+    memo: Dict,
+) -> int:  # pragma: no cover - compiled
+    """:func:`reach_down` (one home triangle), each pair's answer remembered in ``memo`` by leg ids."""
+    for ly in range(high, low - 1, -1):
+        tri, tri_id = y_tris[ly], y_ids[ly]
+        if _meets(tri, tri_id, home, home_id, threshold, memo):
+            return -2
+        for q in range(ahead.shape[0] - 1, reach, -1):  # from the end, down to reach + 1
+            if _meets(tri, tri_id, ahead[q], ahead_ids[q], threshold, memo):
+                reach = q
+                break
+    return reach

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from .cable_planes import DEPOT, CablePlanes
 from .schedule import Schedule, Timing
 
@@ -35,10 +37,6 @@ def node_id(schedule: Schedule, k: int, node: int) -> int:
     return route[node - 1] if 1 <= node <= len(route) else DEPOT
 
 
-def _leg(schedule: Schedule, k: int, leg: int) -> tuple[int, int]:
-    return node_id(schedule, k, leg), node_id(schedule, k, leg + 1)
-
-
 def yield_option(
     schedule: Schedule, timings: list[Timing], planes: CablePlanes, y: int, p: int, t_star: float
 ) -> WaitOption | None:
@@ -49,7 +47,6 @@ def yield_option(
     at_y, moving_y = ty.node_at(t_star)
     at_p, _ = tp.node_at(t_star)
     first = at_y if moving_y else at_y - 1
-    p_legs = [_leg(schedule, p, lp) for lp in range(tp.legs)]
     home_p = (DEPOT, DEPOT)
     top = min(first, ty.legs - 1)
     if top < 0:
@@ -57,19 +54,18 @@ def yield_option(
     # line 3: the last leg of p (from at_p on) that meets any of y's legs u .. end; each
     # new u adds one leg of y, so the reach is kept and each leg scans only beyond it.
     # p's resting tether at home is a point inside every cable plane of p; if y's
-    # remaining planes touch it, no wait of y behind p can help.
-    ahead = planes.triangles(p, p_legs[at_p:])
-    home = planes.triangles(p, [home_p])
-    y_all = [_leg(schedule, y, ly) for ly in range(ty.legs)]
-    reach = -1
-    for ly in range(ty.legs - 1, top, -1):
-        if planes.last_conflict(y, y_all[ly], p, home) >= 0:
-            return None
-        reach = max(reach, planes.last_conflict(y, y_all[ly], p, ahead, reach + 1))
+    # remaining planes touch it, no wait of y behind p can help.  The legs after top
+    # go in one compiled scan, each u's new leg in one more.
+    scan = planes.yield_scan(y, p, at_p, tp.legs, schedule)
+    reach = planes.reach_down(scan, ty.legs - 1, top + 1, -1)
+    if reach == -2:
+        return None
+    leave = tp.depart[:-1]  # p flies leg lp over [depart[lp], arrive[lp + 1]]
+    back = tp.arrive[1:]
     for u in range(top, -1, -1):
-        if planes.last_conflict(y, y_all[u], p, home) >= 0:
+        reach = planes.reach_down(scan, u, u, reach)
+        if reach == -2:
             return None
-        reach = max(reach, planes.last_conflict(y, y_all[u], p, ahead, reach + 1))
         n_pass = at_p + reach + 1 if reach >= 0 else at_p
         t_pass = float(tp.arrive[n_pass])
         t_dep = float(ty.depart[u])
@@ -78,8 +74,8 @@ def yield_option(
             continue
         # y's tether stands at u during [t_dep, t_pass]: clear of what p sweeps meanwhile?
         u_id = node_id(schedule, y, u)
-        sweeping = [lp for lp in range(tp.legs) if tp.depart[lp] < t_pass and tp.arrive[lp + 1] > t_dep]
-        if any(planes.tether_conflicts_leg(y, u_id, p, *p_legs[lp]) for lp in sweeping):
+        sweeping = np.flatnonzero((leave < t_pass) & (back > t_dep)).tolist()
+        if planes.tether_meets_route(y, u_id, p, schedule.routes[p], sweeping):
             continue
         if t_pass >= tp.arrive[-1] and planes.tether_conflicts_leg(y, u_id, p, *home_p):
             continue
