@@ -73,3 +73,18 @@ def test_generate_is_deterministic_and_in_the_papers_box():
     assert np.all((a.targets[:, 2] >= -3.2) & (a.targets[:, 2] <= 0))
     assert np.all((a.depots[:, :2] >= 0) & (a.depots[:, :2] <= 2))
     assert a.name == "paper-n40-m5-s3"
+
+
+@pytest.mark.parametrize("n, m, seed", [(1, 1, 0), (7, 3, 1), (120, 5, 2)])
+def test_distance_matrix_is_the_one_call_norm_bit_for_bit(n, m, seed):
+    # the targets' block is cached and copied; every entry must still be the norm of the same difference
+    inst = generate_instance(n, m, seed=seed)
+    twin = Instance(depots=inst.depots, targets=np.vstack([inst.targets[:-1], inst.depots[:1]]))  # depot on a target
+    for case in (inst, twin):
+        for k in range(case.m):
+            pts = np.vstack([case.targets, case.depots[k : k + 1]])
+            expected = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2)
+            got = case.distance_matrix(k)
+            assert np.array_equal(got, expected)
+            got[0, 0] = 99.0  # a caller's copy: the cache is not touched
+            assert case.distance_matrix(k)[0, 0] == 0.0

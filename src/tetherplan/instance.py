@@ -183,9 +183,23 @@ class Instance:
             )
 
     def distance_matrix(self, k: int) -> FloatArray:
-        """Euclidean distances over the targets and vehicle ``k``'s depot (depot = index n)."""
+        """Euclidean distances over the targets and vehicle ``k``'s depot (depot = index n).
+
+        The targets' block is computed once per instance and copied (the resolution loop builds
+        every vehicle's matrix: 1 s for m = 20 at n = 1000 when each was computed afresh); every
+        entry is the same ``norm`` of the same difference as when the whole matrix was one call.
+        """
+        n = self.n
+        block = self.__dict__.get("_target_distances")
+        if block is None:
+            block = _frozen(np.linalg.norm(self.targets[:, None, :] - self.targets[None, :, :], axis=2))
+            object.__setattr__(self, "_target_distances", block)
         pts = np.vstack([self.targets, self.depots[k : k + 1]])
-        return np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2)
+        out = np.empty((n + 1, n + 1))
+        out[:n, :n] = block
+        out[n, :] = np.linalg.norm(pts[n][None, :] - pts, axis=1)
+        out[:, n] = np.linalg.norm(pts - pts[n][None, :], axis=1)
+        return out
 
     def cost_matrix(self, k: int) -> FloatArray:
         """Travel times ``cost^k`` over the targets and vehicle ``k``'s depot (depot = index n)."""
