@@ -93,9 +93,15 @@ class _LongTour:
         return [int(self.nodes[v]) for v in np.roll(tour, -at)[1:]]
 
 
+def _bridge_cuts(size: int, rng: np.random.Generator) -> tuple[int, int, int]:
+    """Three distinct cut points ``0 < p < q < r < size`` of a double bridge, drawn from ``rng``."""
+    p, q, r = (int(c) for c in np.sort(rng.choice(np.arange(1, size), size=3, replace=False)))
+    return p, q, r
+
+
 def _kick(tour: IntArray, rng: np.random.Generator) -> tuple[IntArray, IntArray]:
     """Double bridge on the cycle ``tour``; also the endpoints of the three new edges."""
-    p, q, r = (int(c) for c in np.sort(rng.choice(np.arange(1, len(tour)), size=3, replace=False)))
+    p, q, r = _bridge_cuts(len(tour), rng)
     kicked = np.concatenate((tour[:p], tour[q:r], tour[p:q], tour[r:]))
     ends = tour[[p - 1, p, q - 1, q, r - 1, r % len(tour)]]
     return kicked, ends
@@ -120,8 +126,7 @@ def _iterated_long(cost: FloatArray, start: int, order: list[int], kicks: int, s
 
 def _double_bridge(order: list[int], rng: np.random.Generator) -> list[int]:
     """Cut the order into A B C D at three random points and return A C B D."""
-    cuts = np.sort(rng.choice(np.arange(1, len(order)), size=3, replace=False))
-    p, q, r = (int(c) for c in cuts)
+    p, q, r = _bridge_cuts(len(order), rng)
     return order[:p] + order[q:r] + order[p:q] + order[r:]
 
 
