@@ -119,11 +119,16 @@ def resolve(instance: Instance, routes: list[list[int]], mode: str, params: Reso
         i, j = found.vehicles
         t_star = float(found.time)  # type: ignore[arg-type]
         timings = finder.timings(schedule)
-        wait = time_scheduling(schedule, timings, planes, i, j, t_star, priority)
         move = None
         if mode in ("proposed", "rm"):
             move = route_modification(schedule, timings, planes, costs, i, j, t_star, visited, insertions)
-        use_move = move is not None and (mode == "rm" or wait is None or move.makespan <= wait.makespan)
+        # Algorithm 5 keeps the cheaper of the two.  A wait only delays one vehicle, so its
+        # makespan is at least the current one: a move that does not lengthen the plan wins
+        # (ties go to the move) whatever the wait, and the wait need not be sought.
+        current = max(float(t.arrive[-1]) for t in timings)
+        settled = move is not None and (mode == "rm" or move.makespan <= current)
+        wait = None if settled else time_scheduling(schedule, timings, planes, i, j, t_star, priority)
+        use_move = move is not None and (settled or wait is None or move.makespan <= wait.makespan)
         if use_move:
             assert move is not None
             start = min(
