@@ -66,11 +66,13 @@ def tethered_bracket(
     schedulers: Sequence[Scheduler] = (),
     max_route_sets: int | None = None,
     seed: int = 0,
+    detour_checks: int = 500,
 ) -> BracketResult:
     """Bracket the tethered optimum of ``instance`` (``models/tethered_bracket.md``).
 
-    First pass (the sweep): route sets in order, each flown at full speed and given to the
-    ``schedulers``, until one is settled or excluded, or ``sweep_share`` of the time is used.
+    First pass (the sweep): route sets in order, each flown at full speed, given to the
+    ``schedulers`` and, if none settles it, flown in other orders with detours, until one is
+    settled or excluded, or ``sweep_share`` of the time is used.
     Second pass: the route sets left open, in order, each given to the restricted MILP under
     every ``(rule, step)`` of ``escalate`` in turn, sharing the rest of the time.
 
@@ -104,6 +106,10 @@ def tethered_bracket(
         Most route sets the sweep takes (a machine-independent limit for tests).
     seed : int
         HiGHS ``random_seed``.
+    detour_checks : int
+        Plans the detour search (:func:`~tetherplan.exact.tethered.detour.detour_plan`) may check
+        per route set that full speed and the schedulers leave open (``0``: no detours; also none
+        with ``fixed_routes``, which keeps every vehicle on its route).
 
     Returns
     -------
@@ -121,7 +127,7 @@ def tethered_bracket(
         source = SubsetRouteSets(instance, cutoff=state.upper)
     if escalate is None:
         escalate = (("region", time_step), ("swept", time_step), ("swept", time_step / 2))
-    tries = RouteSetTries(instance, schedulers, fixed_routes, seed)
+    tries = RouteSetTries(instance, schedulers, fixed_routes, seed, detour_checks)
     sweep_limit = None if time_limit is None else sweep_share * time_limit
     opened: list[RouteSet] = []  # tried, no plan at their makespan yet (in order)
     stopped = False

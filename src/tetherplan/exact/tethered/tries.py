@@ -1,7 +1,8 @@
 """The ways of finding a tangle-free plan for one route set (``models/tethered_bracket.md``, "The loop").
 
 :class:`RouteSetTries` flies a route set at full speed, hands it to the caller's schedulers
-(cheap), or to the time-indexed MILP restricted to it (:mod:`.restricted`); every plan is checked.
+(cheap), flies other orders of its assignment with detours (:mod:`.detour`), or hands it to the
+time-indexed MILP restricted to it (:mod:`.restricted`); every plan is checked.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from ...check import check_plan
 from ...instance import Instance
 from ...plan import Plan
 from .bracket_result import settles
+from .detour import detour_plan
 from .regions import ConflictTable
 from .restricted import full_speed_plan, restricted_plan, restricted_table
 from .result import SoundnessError
@@ -32,14 +34,17 @@ def checked(instance: Instance, plan: Plan | None) -> Plan | None:
 class RouteSetTries:
     """The ways of finding a tangle-free plan for one route set, with the conflict tables they share."""
 
-    def __init__(self, instance: Instance, schedulers: Sequence[Scheduler], fixed: bool, seed: int) -> None:
+    def __init__(
+        self, instance: Instance, schedulers: Sequence[Scheduler], fixed: bool, seed: int, detour_checks: int = 0
+    ) -> None:
         self.instance = instance
         self.schedulers = schedulers
+        self.detour_checks = detour_checks
         self.fixed, self.seed = fixed, seed
         self.tables: dict[tuple[frozenset[int], ...], ConflictTable] = {}
 
     def cheap(self, rs: RouteSet) -> tuple[Plan | None, str]:
-        """Full speed, then each scheduler; the best plan, stopping at one that settles ``rs``."""
+        """Full speed, each scheduler, then detours; the best plan, stopping at one that settles ``rs``."""
         instance = self.instance
         plan = full_speed_plan(instance, rs.routes)
         if plan is not None:
@@ -51,7 +56,11 @@ class RouteSetTries:
             if found is not None and (best is None or found.makespan < best.makespan):
                 best, how = found, f"scheduler{i}"
                 if settles(found, rs):
-                    break
+                    return best, how
+        if self.detour_checks > 0 and not self.fixed:
+            found = checked(instance, detour_plan(instance, rs, rs.makespan, self.detour_checks))
+            if found is not None:  # its makespan is at most rs's: it settles rs
+                return found, "detour"
         return best, how
 
     def milp(self, rs: RouteSet, upper: float, limit: float | None, rule: str, step: float) -> tuple[Plan | None, str]:
