@@ -9,6 +9,10 @@ bound and how much is the tethers.
 
     python benchmarks/paper_gaps.py results/setpart/paper_n50.csv results/setpart/paper_n100_3seeds.csv \\
         --runs results/paper/runs.csv --out results/setpart/paper_gaps.csv
+
+``--bounds-out FILE`` also writes every instance's bound as ``instance,bound_setpart`` (all rows of
+the bound files, runs or not), the form ``tetherplan report RUNS.csv --bounds FILE`` merges into
+its gap tables.
 """
 
 from __future__ import annotations
@@ -49,8 +53,15 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("bounds", nargs="+", help="CSV files of setpart_strength.py --suite paper")
     parser.add_argument("--runs", default="results/paper/runs.csv")
     parser.add_argument("--out", required=True)
+    parser.add_argument("--bounds-out", help="also write instance,bound_setpart for tetherplan report --bounds")
     args = parser.parse_args(argv)
-    table = join(pd.concat([_read(p) for p in args.bounds], ignore_index=True), _read(args.runs))
+    bounds = pd.concat([_read(p) for p in args.bounds], ignore_index=True)
+    table = join(bounds, _read(args.runs))
+    if args.bounds_out:
+        names = [f"paper-n{n}-m{m}-s{s}" for n, m, s in zip(bounds.n, bounds.m, bounds.seed, strict=True)]
+        with csv_writer(args.bounds_out, ["instance", "bound_setpart"], argv) as writer:
+            for name, value in zip(names, bounds["bound"], strict=True):
+                writer.writerow({"instance": name, "bound_setpart": value})
     fields = ["instance", "n", "m", "seed", "bound", "status", "bound_s", "old_bound", "tether_free", *METHODS]
     fields += [f"{c}_over_bound" for c in ("tether_free", *METHODS)] + ["improved_over_old_bound"]
     with csv_writer(args.out, fields, argv) as writer:
