@@ -26,7 +26,7 @@ import time
 from pathlib import Path
 
 import pandas as pd
-from common import csv_writer
+from common import csv_writer, warm_up
 
 from tetherplan.generate import generate_instance
 from tetherplan.instance import Instance
@@ -112,6 +112,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--out", type=Path, default=Path("results/anytime.csv"))
     ap.add_argument("--summary", type=Path, default=Path("results/anytime_summary.csv"))
     args = ap.parse_args(argv)
+    warm_up()  # numba compiles outside the timed rows
     with csv_writer(args.out, FIELDS, argv) as writer:
         if "paper" in args.suite:
             paper(writer, args.seeds, args.seconds, [(n, m) for n in args.n for m in args.m])

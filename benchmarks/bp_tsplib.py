@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import warm_up  # noqa: E402
 from setpart_common import csv_rows  # noqa: E402
 
 from tetherplan.check import check_plan  # noqa: E402
@@ -34,6 +35,7 @@ def main() -> None:
     ap.add_argument("--improve", type=float, default=10.0)
     ap.add_argument("--out", type=Path, required=True)
     args = ap.parse_args()
+    warm_up()  # numba compiles outside the timed rows
     with csv_rows(args.out, FIELDS, "none (deterministic search; the start is time-limited)") as write:
         for case in args.cases:
             name, m = case.split(":")

@@ -35,7 +35,7 @@ import time
 from pathlib import Path
 
 import pandas as pd
-from common import csv_writer, provenance
+from common import csv_writer, provenance, warm_up
 
 from tetherplan.generate import generate_instance
 from tetherplan.instance import Instance
@@ -193,6 +193,7 @@ def main() -> None:
     if args.compare:
         compare(args.compare[0], args.compare[1], args.out or "results/gaps/bracket_vs_certified.csv")
         return
+    warm_up()  # numba compiles outside the timed rows
     if args.sizes:
         args.out = args.out or "results/gaps/certified_large.csv"
         bracket_sweep(args)

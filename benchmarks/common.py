@@ -50,3 +50,21 @@ def csv_writer(path: str | Path, fields: Sequence[str], argv: Sequence[str] | No
         writer = _FlushedWriter(fh, fields)
         writer.writeheader()
         yield writer
+
+
+def warm_up() -> None:
+    """Compile the numba kernels that timed runs use, or load them from numba's cache.
+
+    On a new machine the cache is cold, and compiling takes seconds. A benchmark that skips this
+    charges those seconds to its first timed row: a 2 s `relaxed --improve` then returns an
+    almost unimproved plan. This runs the search on short and on long tours (more than 50
+    targets take the neighbour-list kernels), the tangle resolution, and the set-partitioning
+    labeling, each on a small instance.
+    """
+    from tetherplan import generate_instance, solve
+    from tetherplan.exact.setpart import setpart_bound
+
+    solve(generate_instance(30, 3, 0), "relaxed", improve=0.5)
+    solve(generate_instance(120, 2, 0), "relaxed", improve=0.5)
+    solve(generate_instance(30, 3, 0), "improved")
+    setpart_bound(generate_instance(12, 2, 0), time_limit=10.0)

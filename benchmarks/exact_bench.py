@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import warm_up  # noqa: E402
 from setpart_common import csv_rows, mixed_instance  # noqa: E402
 
 from tetherplan.check import check_plan  # noqa: E402
@@ -95,6 +96,7 @@ def main() -> None:
         print(summary(args.out))
         return
     logging.basicConfig(level=logging.WARNING)
+    warm_up()  # numba compiles outside the timed rows
     old = _done(args.out)
     keys = {(r["n"], r["m"], r["seed"], r["engine"]) for r in old}
     with csv_rows(args.out, FIELDS, f"0..{args.seeds - 1} per (n, m); suite {args.suite}") as write:

@@ -41,7 +41,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from common import csv_writer
+from common import csv_writer, warm_up
 
 from tetherplan.bounds import round_trip_bound
 from tetherplan.check import check_plan
@@ -164,6 +164,7 @@ def main() -> None:
     if args.reevaluate_tours is not None:
         reevaluate(args.reevaluate_tours, args.best_known or Path("results/mtsp/best_known.csv"))
         return
+    warm_up()  # numba compiles outside the timed rows
     known: dict[tuple[str, int], float] = {}
     if args.best_known is not None:
         with args.best_known.open() as fh:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import argparse
 
-from common import csv_writer
+from common import csv_writer, warm_up
 
 from tetherplan import generate_instance, solve
 from tetherplan.bounds import round_trip_bound
@@ -44,6 +44,7 @@ def main() -> None:
     ap.add_argument("--improve", type=float, default=2.0)
     ap.add_argument("--out", default="results/relaxed_vs_ortools.csv")
     args = ap.parse_args()
+    warm_up()  # numba compiles outside the timed rows
     with csv_writer(args.out, FIELDS) as writer:
         for n in args.sizes:
             for m in args.vehicles:

@@ -22,6 +22,7 @@ import argparse
 import time
 from typing import Any
 
+from common import warm_up
 from setpart_common import cpsat, mixed_instance, resumable_rows
 
 from tetherplan import generate_instance, solve
@@ -68,11 +69,7 @@ def main() -> None:
     ap.add_argument("--out", default="results/setpart/strength_mixed.csv")
     args = ap.parse_args()
     seeds = range(args.first_seed, args.first_seed + args.seeds)
-    # numba compiles the search's kernels on first use (a cold cache on a new machine takes seconds):
-    # compile them here, or the first row's `relaxed --improve` loses its time budget to compilation
-    # and the bound's labeling, whose compilation would come out of the first row's time limit
-    solve(generate_instance(30, 3, 0), "relaxed", improve=0.5)
-    setpart_bound(generate_instance(12, 2, 0), time_limit=10.0)
+    warm_up()  # numba compiles outside the timed rows
     # rows already in --out (same suite, n, m, seed) are kept and not rerun: a stopped run resumes
     with resumable_rows(args.out, FIELDS, f"{seeds.start}..{seeds.stop - 1} per (n, m)") as (write, old):
         done = {(r["suite"], r["n"], r["m"], r["seed"]) for r in old}

@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import warm_up  # noqa: E402
 from setpart_common import csv_rows, done_rows  # noqa: E402
 
 from tetherplan.generate import generate_instance  # noqa: E402
@@ -66,6 +67,7 @@ def main() -> None:
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--summary", action="store_true", help="only print the summary of --out and exit")
     args = ap.parse_args()
+    warm_up()  # numba compiles outside the timed rows
     if args.summary:
         print(summary(args.out))
         return
