@@ -32,11 +32,15 @@ def _read(path: str | Path) -> pd.DataFrame:
     return pd.read_csv(path, comment="#")
 
 
-def join(bounds: pd.DataFrame, runs: pd.DataFrame) -> pd.DataFrame:
-    """One row per instance that has a set-partitioning bound and runs of every method."""
-    bounds = bounds.assign(
+def named(bounds: pd.DataFrame) -> pd.DataFrame:
+    """``bounds`` with the instance name of each row (``paper-n{n}-m{m}-s{seed}``)."""
+    return bounds.assign(
         instance=[f"paper-n{n}-m{m}-s{s}" for n, m, s in zip(bounds.n, bounds.m, bounds.seed, strict=True)]
     )
+
+
+def join(bounds: pd.DataFrame, runs: pd.DataFrame) -> pd.DataFrame:
+    """One row per instance that has a set-partitioning bound (rows of :func:`named`) and runs of every method."""
     ok = runs[(runs["status"] == "ok") & runs["method"].isin(METHODS)]
     plans = ok.pivot_table(index="instance", columns="method", values="makespan", aggfunc="last")
     old = ok.groupby("instance")["bound_best"].max().rename("old_bound")
@@ -55,12 +59,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--out", required=True)
     parser.add_argument("--bounds-out", help="also write instance,bound_setpart for tetherplan report --bounds")
     args = parser.parse_args(argv)
-    bounds = pd.concat([_read(p) for p in args.bounds], ignore_index=True)
+    bounds = named(pd.concat([_read(p) for p in args.bounds], ignore_index=True))
     table = join(bounds, _read(args.runs))
     if args.bounds_out:
-        names = [f"paper-n{n}-m{m}-s{s}" for n, m, s in zip(bounds.n, bounds.m, bounds.seed, strict=True)]
         with csv_writer(args.bounds_out, ["instance", "bound_setpart"], argv) as writer:
-            for name, value in zip(names, bounds["bound"], strict=True):
+            for name, value in zip(bounds["instance"], bounds["bound"], strict=True):
                 writer.writerow({"instance": name, "bound_setpart": value})
     fields = ["instance", "n", "m", "seed", "bound", "status", "bound_s", "old_bound", "tether_free", *METHODS]
     fields += [f"{c}_over_bound" for c in ("tether_free", *METHODS)] + ["improved_over_old_bound"]

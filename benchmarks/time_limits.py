@@ -67,10 +67,10 @@ def main() -> None:
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--summary", action="store_true", help="only print the summary of --out and exit")
     args = ap.parse_args()
-    warm_up()  # numba compiles outside the timed rows
     if args.summary:
         print(summary(args.out))
         return
+    warm_up()  # numba compiles outside the timed rows
     with csv_rows(args.out, FIELDS, f"0..{args.seeds - 1} (instance and method); paper generator") as write:
         for n, seed in ((n, seed) for n in args.sizes for seed in range(args.seeds)):
             instance = generate_instance(n, args.vehicles, seed)
