@@ -94,6 +94,10 @@ class ConflictFinder:
             out.append(timing)
         return out
 
+    def end_time(self, schedule: Schedule) -> float:
+        """``schedule.to_plan(...).end_time()``, the makespan, from the cached trajectories."""
+        return max(self._state(schedule, k)[1].end for k in range(self.instance.m))
+
     def plan(self, schedule: Schedule, keys: list[Key] | None = None) -> Plan:
         """``schedule.to_plan("draft")`` from cached trajectories (the same rows)."""
         keys = keys or [self._key(schedule, k) for k in range(self.instance.m)]

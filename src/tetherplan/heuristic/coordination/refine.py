@@ -17,10 +17,12 @@ wall-clock limit serves the CLI.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from ...check import check_plan
 from ...instance import Instance
+from .conflicts import ConflictFinder
 from .move import best_insertion
 from .resolve import ResolveParams, resolve
 from .schedule import Schedule
@@ -49,8 +51,35 @@ def _clean(instance: Instance, schedule: Schedule) -> bool:
     return check_plan(instance, schedule.to_plan("draft")).ok
 
 
-def shorten_waits(instance: Instance, schedule: Schedule, steps: int = 6) -> Schedule:
-    """Cut every wait as far as the checker allows, largest waits first."""
+def screened_makespan(instance: Instance, schedule: Schedule) -> float | None:
+    """The makespan of ``schedule`` if no two of its tethers meet, else ``None``.
+
+    A screen by the compiled port of the checker's tether test (:class:`.conflicts.ConflictFinder`),
+    much faster than :func:`tetherplan.check.check_plan` and giving the same answer; what is
+    returned or kept is still checked by the checker.
+    """
+    finder = ConflictFinder(instance)
+    return finder.end_time(schedule) if finder.first(schedule) is None else None
+
+
+def shorten_waits(instance: Instance, schedule: Schedule, steps: int = 6, *, verify: bool = True) -> Schedule:
+    """Cut every wait as far as the checker allows, largest waits first.
+
+    The bisection asks the incremental conflict search (:class:`.conflicts.ConflictFinder`,
+    the checker's tether test on the pairs a changed wait touches) instead of re-checking the
+    whole plan at every step.  With ``verify`` the result is then checked once; should the
+    checker reject it (the two disagree), the bisection is redone with the checker deciding
+    every step.  Without it, the caller checks what it keeps.
+    """
+    finder = ConflictFinder(instance)
+    best = _shorten(schedule, steps, lambda trial: finder.first(trial) is None)
+    if not verify or best.waits == schedule.waits or _clean(instance, best):
+        return best
+    return _shorten(schedule, steps, lambda trial: _clean(instance, trial))
+
+
+def _shorten(schedule: Schedule, steps: int, clean: Callable[[Schedule], bool]) -> Schedule:
+    """:func:`shorten_waits` with ``clean`` deciding whether a trial schedule is tangle-free."""
     best = schedule.copy()
     entries = sorted(((w, k, i) for k, ws in enumerate(best.waits) for i, w in enumerate(ws) if w > 0), reverse=True)
     for wait, k, i in entries:
@@ -59,7 +88,7 @@ def shorten_waits(instance: Instance, schedule: Schedule, steps: int = 6) -> Sch
             trial = best.copy()
             value = 0.0 if attempt == 0 else 0.5 * (lo + hi)
             trial.waits[k][i] = value
-            if _clean(instance, trial):
+            if clean(trial):
                 hi = value
                 if attempt == 0:
                     break
@@ -75,6 +104,7 @@ def refine(instance: Instance, schedule: Schedule, params: RefineParams | None =
     started = time.perf_counter()
     best = shorten_waits(instance, schedule, params.bisection_steps)
     best_span = best.makespan()
+    kept = [best]  # the accepted schedules, each screened by the compiled tether test
     costs = [instance.cost_matrix(k) for k in range(instance.m)]
     accepted = attempts = 0
     tried: set = set()
@@ -98,11 +128,17 @@ def refine(instance: Instance, schedule: Schedule, params: RefineParams | None =
         trial.remove(last, pos)
         trial.insert(k, to_pos, target)
         res = resolve(instance, trial.routes, "proposed", ResolveParams())
-        cand = shorten_waits(instance, res.schedule, params.bisection_steps)
+        cand = shorten_waits(instance, res.schedule, params.bisection_steps, verify=False)
         span = cand.makespan()
-        if span < best_span - 1e-9 and _clean(instance, cand):
+        if span < best_span - 1e-9 and screened_makespan(instance, cand) is not None:
             best, best_span = cand, span
+            kept.append(cand)
             accepted += 1
             tried.clear()
+    # the checker has the last word: the latest accepted schedule it passes (it passes them all
+    # unless the screen and the checker disagree; the first is the input, its waits shortened)
+    while len(kept) > 1 and not _clean(instance, kept[-1]):
+        kept.pop()
+    best = kept[-1]
     stats = {"refine_attempts": attempts, "refine_accepted": accepted, "refine_s": time.perf_counter() - started}
     return best, stats

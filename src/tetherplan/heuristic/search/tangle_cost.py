@@ -8,9 +8,11 @@ sets; what it optimises is the makespan of the tangle-free schedule those routes
    (Algorithm 7) or moves targets (Algorithm 6) at each tether conflict;
 2. every inserted wait is cut as far as the checker allows
    (:func:`tetherplan.heuristic.coordination.refine.shorten_waits`);
-3. the schedule is checked in continuous time with tethers
-   (:func:`tetherplan.check.check_plan`).  A schedule that fails (e.g. a fallback that could
-   not be made tangle-free) costs infinity, so only checked schedules can ever be kept.
+3. the schedule is screened by the compiled port of the checker's tether test
+   (:func:`tetherplan.heuristic.coordination.refine.screened_makespan`); a schedule that fails (e.g.
+   a fallback that could not be made tangle-free) costs infinity.  What the search keeps goes
+   through :meth:`TangleCost.admit`, the checker (:func:`tetherplan.check.check_plan`), so only
+   checked schedules can ever be kept.
 
 Results are cached by route set, so revisiting a route set costs nothing.
 """
@@ -23,7 +25,7 @@ from dataclasses import dataclass, field
 from ...check import check_plan
 from ...errors import InstanceError
 from ...instance import Instance
-from ..coordination.refine import shorten_waits
+from ..coordination.refine import screened_makespan, shorten_waits
 from ..coordination.resolve import resolve
 from ..coordination.schedule import Schedule
 
@@ -51,7 +53,10 @@ class TangleCost:
     cache: dict[RouteKey, tuple[float, Schedule | None]] = field(default_factory=dict)
 
     def __call__(self, routes: Sequence[Sequence[int]]) -> tuple[float, Schedule | None]:
-        """``(makespan, schedule)`` of the checked tangle-free schedule of ``routes``; ``(inf, None)`` if none."""
+        """``(makespan, schedule)`` of the screened tangle-free schedule of ``routes``; ``(inf, None)`` if none.
+
+        Screened, not checked: pass the schedule to :meth:`admit` before keeping it.
+        """
         key: RouteKey = tuple(tuple(int(t) for t in r) for r in routes)
         if key in self.cache:
             return self.cache[key]
@@ -61,8 +66,9 @@ class TangleCost:
         except InstanceError:  # no tangle-free fallback exists for these routes
             self.cache[key] = (float("inf"), None)
             return self.cache[key]
-        schedule = shorten_waits(self.instance, res.schedule, self.bisection_steps)
-        out = self.admit(schedule)
+        schedule = shorten_waits(self.instance, res.schedule, self.bisection_steps, verify=False)
+        makespan = screened_makespan(self.instance, schedule)
+        out = (float("inf"), None) if makespan is None else (makespan, schedule)
         self.cache[key] = out
         return out
 

@@ -77,8 +77,8 @@ def walk(
         # waits only lengthen a schedule, so a route set whose tether-free makespan is not below the
         # incumbent's is not resolved (a speed-up: resolution may move targets, rarely to a shorter plan)
         if key[0] < inc.makespan * (1 - REL):
-            ms, sched = cost(search.routes)
-            improved = inc.offer(ms, sched)
+            ms, sched = cost(search.routes)  # screened; the checker decides what is kept (admit)
+            improved = sched is not None and ms < inc.makespan * (1 - REL) and inc.offer(*cost.admit(sched))
             if not improved and sched is not None and ms < inc.raw * (1 - REL):
                 inc.raw = ms
                 improved = inc.offer(*cost.admit(polish(sched)))
