@@ -22,8 +22,9 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
-def empty_grids(pairs: int) -> List:
-    """A grid slot per pair (filled on first use)."""
+@njit(cache=True)
+def empty_grids(pairs: int) -> List:  # pragma: no cover - compiled
+    """A grid slot per pair (filled on first use); compiled, as appending from Python costs ~30 us a slot."""
     grids = List()
     for _ in range(pairs):
         grids.append((np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3))))
