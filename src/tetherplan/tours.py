@@ -118,43 +118,50 @@ def simple_tour(cost: FloatArray, start: int, nodes: Sequence[int]) -> list[int]
     return two_opt(cost, start, nearest_neighbour(cost, start, nodes))
 
 
-def _popcounts(size: int) -> IntArray:
-    counts = np.zeros(size, dtype=np.int64)
-    masks = np.arange(size)
-    bit = 1
-    while bit < size:
-        counts += (masks & bit) > 0
-        bit <<= 1
-    return counts
-
-
 def _subset_paths(cost: FloatArray, start: int, nodes: Sequence[int]) -> tuple[FloatArray, IntArray]:
     """The Held-Karp tables over the subsets of ``nodes`` (bit ``j`` of a mask is ``nodes[j]``).
 
     ``dp[S, j]`` is the least cost of a path from ``start`` through the node set ``S`` ending
     at ``j`` in ``S`` (``inf`` for ``j`` not in ``S``); ``dp[S, j] = min_i dp[S - {j}, i] + cost[i, j]``
-    and ``parent[S, j]`` is that ``i`` (the lowest on ties; ``-1`` after ``start``).  Subsets are
-    processed by size; for each size and each last node one numpy reduction computes every
-    ``dp[S, j]`` at once.  Time ``O(2^k k^2)``, memory ``O(2^k k)``.
+    and ``parent[S, j]`` is that ``i`` (the lowest on ties; ``-1`` after ``start``).  Time
+    ``O(2^k k^2)``, memory ``O(2^k k)``; the recursion is one compiled loop (:func:`_held_karp_loop`).
     """
-    k = len(nodes)
-    sub = cost[np.ix_(nodes, nodes)]
+    idx = np.asarray(nodes, dtype=np.int64)
+    sub = np.ascontiguousarray(cost[np.ix_(idx, idx)], dtype=np.float64)
+    first = np.ascontiguousarray(cost[start, idx], dtype=np.float64)
+    return _held_karp_loop(sub, first)
+
+
+@njit(cache=True)
+def _held_karp_loop(sub: FloatArray, first: FloatArray) -> tuple[FloatArray, IntArray]:  # pragma: no cover
+    """``dp`` and ``parent`` of :func:`_subset_paths` from the node block ``sub`` and the first legs.
+
+    Masks in increasing order come after all their subsets; each ``dp[S, j]`` is the sum
+    ``dp[S - {j}, i] + sub[i, j]`` minimised over ``i`` with the first minimum kept, the same
+    float64 sums and choices as the numpy reduction (``argmin`` over ``i``) this replaced.
+    """
+    k = first.shape[0]
     size = 1 << k
     dp = np.full((size, k), np.inf)
     parent = np.full((size, k), -1, dtype=np.int64)
     for j in range(k):
-        dp[1 << j, j] = cost[start, nodes[j]]
-    masks = np.arange(size)
-    pops = _popcounts(size)
-    for p in range(2, k + 1):
-        layer = masks[pops == p]
+        dp[1 << j, j] = first[j]
+    for mask in range(1, size):
+        if mask & (mask - 1) == 0:  # one node: the first leg
+            continue
         for j in range(k):
             bit = 1 << j
-            with_j = layer[(layer & bit) > 0]
-            vals = dp[with_j ^ bit] + sub[:, j][None, :]  # (len, k): last step i -> j
-            best = np.argmin(vals, axis=1)
-            dp[with_j, j] = vals[np.arange(len(with_j)), best]
-            parent[with_j, j] = best
+            if not mask & bit:
+                continue
+            prev = mask ^ bit
+            best_v = dp[prev, 0] + sub[0, j]
+            best_i = 0
+            for i in range(1, k):
+                v = dp[prev, i] + sub[i, j]
+                if v < best_v:
+                    best_v, best_i = v, i
+            dp[mask, j] = best_v
+            parent[mask, j] = best_i
     return dp, parent
 
 
