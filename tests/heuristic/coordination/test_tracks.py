@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from tetherplan import generate_instance
 from tetherplan.check import mission_boxes
@@ -10,8 +11,9 @@ from tetherplan.heuristic.coordination.tracks import Tracks
 from tetherplan.plan import Plan, route_trajectory
 
 
-def test_tracks_are_route_trajectory_bit_for_bit() -> None:
-    inst = generate_instance(30, 3, seed=2)
+@pytest.mark.parametrize("service_time", [0.0, 0.07])
+def test_tracks_are_route_trajectory_bit_for_bit(service_time: float) -> None:
+    inst = generate_instance(30, 3, seed=2, service_time=service_time)
     rng = np.random.default_rng(2)
     tracks = Tracks(inst)
     for _ in range(20):
@@ -31,19 +33,27 @@ def test_tracks_are_route_trajectory_bit_for_bit() -> None:
                 assert np.array_equal(lo, boxes[k][0]) and np.array_equal(hi, boxes[k][1])
 
 
-def test_schedule_timing_is_the_node_by_node_clock() -> None:
-    """Schedule.timing's compiled clock against the Python loop it replaced."""
+@pytest.mark.parametrize("service_time", [0.0, 0.07])
+def test_schedule_timing_is_the_node_by_node_clock(service_time: float) -> None:
+    """Schedule.timing's compiled clock against the Python loop it replaced (numpy's leg lengths)."""
     from tetherplan.heuristic.coordination.schedule import Schedule
 
-    inst = generate_instance(30, 3, seed=4)
+    inst = generate_instance(30, 3, seed=4, service_time=service_time)
     rng = np.random.default_rng(4)
     routes = [list(map(int, part)) for part in np.array_split(rng.permutation(inst.n), inst.m)]
+    routes[1] = []  # a vehicle that stays home
     schedule = Schedule.unscheduled(inst, routes)
     schedule.waits = [[float(rng.uniform(0, 1)) for _ in w] for w in schedule.waits]
     for k in range(inst.m):
         timing = schedule.timing(k)
-        travel = np.linalg.norm(np.diff(timing.points, axis=0), axis=1) / inst.speed[k]
-        service = np.concatenate([[0.0], inst.service_time[routes[k]], [0.0]])
+        points = (
+            np.vstack([inst.depots[k], inst.targets[routes[k]], inst.depots[k]])
+            if routes[k]
+            else inst.depots[k : k + 1]
+        )
+        assert np.array_equal(timing.points, points)
+        travel = np.linalg.norm(np.diff(points, axis=0), axis=1) / inst.speed[k]
+        service = np.concatenate([[0.0], inst.service_time[routes[k]], [0.0]]) if routes[k] else np.zeros(1)
         arrive, depart = np.zeros(len(service)), np.zeros(len(service))
         for node in range(len(service)):
             if node > 0:

@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from ...instance import Instance
 from ...plan import Plan
-from .clock import arrive_depart
+from .clock import tour_timing
 
 FloatArray = NDArray[np.float64]
 
@@ -69,14 +69,14 @@ class Schedule:
 
     def timing(self, k: int) -> Timing:
         inst = self.instance
-        route = self.routes[k]
-        pts = np.vstack([inst.depots[k], inst.targets[route], inst.depots[k]]) if route else inst.depots[k : k + 1]
-        service = np.concatenate([[0.0], inst.service_time[route], [0.0]]) if route else np.zeros(1)
-        travel = np.linalg.norm(np.diff(pts, axis=0), axis=1) / inst.speed[k]
-        waits = np.zeros(len(pts))
-        given = min(len(self.waits[k]), len(pts) - 1)  # the last node has no wait
-        waits[:given] = self.waits[k][:given]
-        arrive, depart = arrive_depart(travel, service, waits)  # the node-by-node clock, compiled
+        pts, arrive, depart = tour_timing(  # the node-by-node clock, compiled (the last node has no wait)
+            inst.depots[k],
+            inst.targets,
+            np.array(self.routes[k], dtype=np.int64),
+            inst.service_time,
+            np.array(self.waits[k], dtype=float),
+            float(inst.speed[k]),
+        )
         return Timing(pts, arrive, depart)
 
     def timings(self) -> list[Timing]:

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...instance import Instance
-from .clock import trajectory_rows
+from .clock import track_rows
 
 FloatArray = NDArray[np.float64]
 Key = tuple[tuple[int, ...], tuple[float, ...]]
@@ -86,21 +86,18 @@ class Tracks:
             for i, f in enumerate(flights):
                 if f is None:
                     flights[i] = self._flight(k, *ends[i])
-            service = np.zeros(len(route) + 1)
-            service[1:] = inst.service_time[list(route)]
-            pad = np.zeros(len(route) + 1)
-            given = min(len(waits), len(pad))
-            pad[:given] = waits[:given]
-            # route_trajectory's arithmetic, term for term (clock.trajectory_rows)
-            times, where = trajectory_rows(np.array(flights, dtype=float), service, pad)
-            stops = np.vstack([depot, inst.targets[list(route)], depot])
-            places = stops[where]
+            # route_trajectory's arithmetic, term for term (clock.trajectory_rows), in one compiled call
+            traj, low, high = track_rows(
+                depot,
+                inst.targets,
+                np.array(route, dtype=np.int64),
+                np.array(flights, dtype=float),
+                inst.service_time,
+                np.array(waits, dtype=float),
+            )
         else:
-            times, places = np.zeros(1), depot[None, :].copy()
-        traj = np.empty((len(times), 4))
-        traj[:, 0] = times
-        traj[:, 1:] = places
-        low = np.minimum(np.minimum.accumulate(places[::-1], axis=0)[::-1], depot)
-        high = np.maximum(np.maximum.accumulate(places[::-1], axis=0)[::-1], depot)
+            traj = np.empty((1, 4))
+            traj[0, 0], traj[0, 1:] = 0.0, depot
+            low, high = depot[None, :].copy(), depot[None, :].copy()
         self._count += 1
         return Track(self._count, traj, traj[:, 0].copy(), low, high)
