@@ -14,6 +14,13 @@ Two suites, run one process at a time (the timings share the machine with whatev
 Every plan comes from :func:`tetherplan.methods.registry.solve`, so it passed the checker (with
 tethers for ``improved``).  Rows go to ``--out``; the per-size means to ``--summary``.
 
+``--restart R ...`` (paper suite) tunes the walk instead: per instance the reference and one
+anytime run per value of :class:`~tetherplan.heuristic.search.anytime.AnytimeParams` ``restart``
+(method ``anytime-restart-R``, each plan checked here), no plain ``improved``:
+
+    python benchmarks/anytime_bench.py --suite paper --seeds 3 4 5 --restart 5 15 \
+        --out results/anytime_tuning/restart.csv --summary results/anytime_tuning/restart_summary.csv
+
     python benchmarks/anytime_bench.py --suite paper gaps --seconds 10 --gap-seconds 5 \\
         --out results/anytime.csv --summary results/anytime_summary.csv
 """
@@ -28,7 +35,9 @@ from pathlib import Path
 import pandas as pd
 from common import csv_writer, warm_up
 
+from tetherplan.check import check_plan
 from tetherplan.generate import generate_instance
+from tetherplan.heuristic.search.anytime import AnytimeParams, anytime_search
 from tetherplan.instance import Instance
 from tetherplan.methods.registry import solve
 from tetherplan.report import to_markdown
@@ -47,7 +56,23 @@ def _run(inst: Instance, method: str, budget: float | None, seed: int) -> tuple[
     return plan.makespan, time.perf_counter() - start
 
 
-def paper(writer: csv.DictWriter, seeds: list[int], seconds: float, sizes: list[tuple[int, int]]) -> None:
+def _restart(inst: Instance, budget: float, restart: int) -> tuple[float, float]:
+    """The anytime search with walk parameter ``restart``, its plan checked as ``solve`` would."""
+    start = time.perf_counter()
+    res = anytime_search(inst, AnytimeParams(time_limit=budget, seed=0, restart=restart))
+    plan = res.schedule.to_plan("improved")
+    if not check_plan(inst, plan).ok:
+        raise SystemExit(f"{inst.name}: the anytime plan with restart={restart} fails the checker")
+    return plan.makespan, time.perf_counter() - start
+
+
+def paper(
+    writer: csv.DictWriter,
+    seeds: list[int],
+    seconds: float,
+    sizes: list[tuple[int, int]],
+    restarts: list[int] | None = None,
+) -> None:
     for n, m in sizes:
         for seed in seeds:
             inst = generate_instance(n, m, seed)
@@ -55,7 +80,13 @@ def paper(writer: csv.DictWriter, seeds: list[int], seconds: float, sizes: list[
             base = dict(suite="paper", instance=inst.name, n=n, m=m, seed=seed, reference=ref)
             row = {"method": "relaxed-improve", "budget_s": seconds, "makespan": ref, "runtime_s": ref_s}
             writer.writerow({**base, **row})
-            for budget in (None, seconds):
+            for r in restarts or []:
+                ms, secs = _restart(inst, seconds, r)
+                label = f"anytime-restart-{r}"
+                row = {"method": label, "budget_s": seconds, "makespan": ms, "runtime_s": secs, "ratio": ms / ref}
+                writer.writerow({**base, **row})
+                print(inst.name, label, f"{ms:.4f}", f"{ms / ref:.4f}", f"{secs:.1f}s", flush=True)
+            for budget in () if restarts else (None, seconds):
                 ms, secs = _run(inst, "improved", budget, 0)
                 label = "improved" if budget is None else "improved-anytime"
                 row = {"method": label, "budget_s": budget or "", "makespan": ms, "runtime_s": secs, "ratio": ms / ref}
@@ -111,11 +142,12 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--certified", type=Path, default=ROOT / "results" / "gaps" / "certified.csv")
     ap.add_argument("--out", type=Path, default=Path("results/anytime.csv"))
     ap.add_argument("--summary", type=Path, default=Path("results/anytime_summary.csv"))
+    ap.add_argument("--restart", type=int, nargs="+", help="tune the walk's restart (paper suite only)")
     args = ap.parse_args(argv)
     warm_up()  # numba compiles outside the timed rows
     with csv_writer(args.out, FIELDS, argv) as writer:
         if "paper" in args.suite:
-            paper(writer, args.seeds, args.seconds, [(n, m) for n in args.n for m in args.m])
+            paper(writer, args.seeds, args.seconds, [(n, m) for n in args.n for m in args.m], args.restart)
         if "gaps" in args.suite:
             gaps(writer, args.gap_seconds, args.certified)
     summary(args.out, args.summary)
