@@ -51,31 +51,37 @@ def _clean(instance: Instance, schedule: Schedule) -> bool:
     return check_plan(instance, schedule.to_plan("draft")).ok
 
 
-def screened_makespan(instance: Instance, schedule: Schedule) -> float | None:
-    """The makespan of ``schedule`` if no two of its tethers meet, else ``None``.
+def screened_waits(instance: Instance, schedule: Schedule, steps: int = 6) -> tuple[Schedule, float | None]:
+    """:func:`shorten_waits` without its final check: the schedule, and its makespan if no two of
+    its tethers meet by the screen (else ``None``).
 
-    A screen by the compiled port of the checker's tether test (:class:`.conflicts.ConflictFinder`),
-    much faster than :func:`tetherplan.check.check_plan` and giving the same answer; what is
-    returned or kept is still checked by the checker.
+    The screen is the compiled port of the checker's tether test (:class:`.conflicts.ConflictFinder`),
+    much faster than :func:`tetherplan.check.check_plan` and giving the same answer; the caller
+    checks what it returns or keeps.  The final question goes to the finder of the bisection,
+    which re-examines only the pairs the last changes touched.
     """
-    finder = ConflictFinder(instance)
-    return finder.end_time(schedule) if finder.first(schedule) is None else None
+    best, finder = _screened(instance, schedule, steps)
+    return best, finder.end_time(best) if finder.first(best) is None else None
 
 
-def shorten_waits(instance: Instance, schedule: Schedule, steps: int = 6, *, verify: bool = True) -> Schedule:
+def shorten_waits(instance: Instance, schedule: Schedule, steps: int = 6) -> Schedule:
     """Cut every wait as far as the checker allows, largest waits first.
 
     The bisection asks the incremental conflict search (:class:`.conflicts.ConflictFinder`,
     the checker's tether test on the pairs a changed wait touches) instead of re-checking the
-    whole plan at every step.  With ``verify`` the result is then checked once; should the
-    checker reject it (the two disagree), the bisection is redone with the checker deciding
-    every step.  Without it, the caller checks what it keeps.
+    whole plan at every step.  The result is then checked once; should the checker reject it
+    (the two disagree), the bisection is redone with the checker deciding every step.
     """
-    finder = ConflictFinder(instance)
-    best = _shorten(schedule, steps, lambda trial: finder.first(trial) is None)
-    if not verify or best.waits == schedule.waits or _clean(instance, best):
+    best, _ = _screened(instance, schedule, steps)
+    if best.waits == schedule.waits or _clean(instance, best):
         return best
     return _shorten(schedule, steps, lambda trial: _clean(instance, trial))
+
+
+def _screened(instance: Instance, schedule: Schedule, steps: int) -> tuple[Schedule, ConflictFinder]:
+    """The bisection of :func:`shorten_waits` on the screen, and the finder that answered it."""
+    finder = ConflictFinder(instance)
+    return _shorten(schedule, steps, lambda trial: finder.first(trial) is None), finder
 
 
 def _shorten(schedule: Schedule, steps: int, clean: Callable[[Schedule], bool]) -> Schedule:
@@ -128,9 +134,9 @@ def refine(instance: Instance, schedule: Schedule, params: RefineParams | None =
         trial.remove(last, pos)
         trial.insert(k, to_pos, target)
         res = resolve(instance, trial.routes, "proposed", ResolveParams())
-        cand = shorten_waits(instance, res.schedule, params.bisection_steps, verify=False)
+        cand, finder = _screened(instance, res.schedule, params.bisection_steps)
         span = cand.makespan()
-        if span < best_span - 1e-9 and screened_makespan(instance, cand) is not None:
+        if span < best_span - 1e-9 and finder.first(cand) is None:
             best, best_span = cand, span
             kept.append(cand)
             accepted += 1

@@ -6,13 +6,12 @@ sets; what it optimises is the makespan of the tangle-free schedule those routes
 1. the routes are resolved by the paper's hybrid (Algorithm 5,
    :func:`tetherplan.heuristic.coordination.resolve.resolve`), which inserts waits
    (Algorithm 7) or moves targets (Algorithm 6) at each tether conflict;
-2. every inserted wait is cut as far as the checker allows
-   (:func:`tetherplan.heuristic.coordination.refine.shorten_waits`);
-3. the schedule is screened by the compiled port of the checker's tether test
-   (:func:`tetherplan.heuristic.coordination.refine.screened_makespan`); a schedule that fails (e.g.
-   a fallback that could not be made tangle-free) costs infinity.  What the search keeps goes
-   through :meth:`TangleCost.admit`, the checker (:func:`tetherplan.check.check_plan`), so only
-   checked schedules can ever be kept.
+2. every inserted wait is cut as far as the compiled port of the checker's tether test allows,
+   and the schedule is screened by it (:func:`tetherplan.heuristic.coordination.refine.screened_waits`,
+   the bisection of ``shorten_waits`` without its final check); a schedule that fails the screen
+   (e.g. a fallback that could not be made tangle-free) costs infinity.
+3. what the search keeps goes through :meth:`TangleCost.admit`, the checker
+   (:func:`tetherplan.check.check_plan`), so only checked schedules can ever be kept.
 
 Results are cached by route set, so revisiting a route set costs nothing.
 """
@@ -25,7 +24,7 @@ from dataclasses import dataclass, field
 from ...check import check_plan
 from ...errors import InstanceError
 from ...instance import Instance
-from ..coordination.refine import screened_makespan, shorten_waits
+from ..coordination.refine import screened_waits
 from ..coordination.resolve import resolve
 from ..coordination.schedule import Schedule
 
@@ -66,8 +65,7 @@ class TangleCost:
         except InstanceError:  # no tangle-free fallback exists for these routes
             self.cache[key] = (float("inf"), None)
             return self.cache[key]
-        schedule = shorten_waits(self.instance, res.schedule, self.bisection_steps, verify=False)
-        makespan = screened_makespan(self.instance, schedule)
+        schedule, makespan = screened_waits(self.instance, res.schedule, self.bisection_steps)
         out = (float("inf"), None) if makespan is None else (makespan, schedule)
         self.cache[key] = out
         return out
