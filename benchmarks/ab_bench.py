@@ -98,8 +98,7 @@ def main(argv: list[str] | None = None) -> None:
     if not (Path(args.before) / "tetherplan").is_dir():
         raise SystemExit(f"--before {args.before}: no tetherplan package in that folder")
     sides = {"before": Worker(args.before, args.methods), "after": Worker(None, args.methods)}
-    ratios: dict[tuple, list[float]] = {}
-    times: dict[tuple, dict[str, list[float]]] = {}
+    pairs: dict[tuple, list[tuple[float, float]]] = {}  # (method, n, m): (before, after) seconds per run
     with csv_writer(args.out, FIELDS, argv) as writer:
         turn = 0
         for method in args.methods:
@@ -115,20 +114,16 @@ def main(argv: list[str] | None = None) -> None:
                             row.update(before_s=b, after_s=a, ratio=a / b, before_cpu_s=bc, after_cpu_s=ac)
                             row.update(before_makespan=bm, after_makespan=am, same_makespan=bm == am)
                             writer.writerow(row)
-                            key = (method, n, m)
-                            ratios.setdefault(key, []).append(a / b)
-                            t = times.setdefault(key, {"before": [], "after": []})
-                            t["before"].append(b)
-                            t["after"].append(a)
+                            pairs.setdefault((method, n, m), []).append((b, a))
                             print(method, n, m, seed, rep, f"{b:.3f}", f"{a:.3f}", f"{a / b:.3f}", flush=True)
     for worker in sides.values():
         worker.close()
     print("| method | n | m | runs | before s (median) | after s (median) | after / before (median) |")
     print("|---|---|---|---|---|---|---|")
-    for key, values in ratios.items():
-        b, a = statistics.median(times[key]["before"]), statistics.median(times[key]["after"])
-        mid = statistics.median(values)
-        print(f"| {key[0]} | {key[1]} | {key[2]} | {len(values)} | {b:.3f} | {a:.3f} | {mid:.3f} |")
+    for (method, n, m), runs in pairs.items():
+        b, a = statistics.median(r[0] for r in runs), statistics.median(r[1] for r in runs)
+        mid = statistics.median(r[1] / r[0] for r in runs)
+        print(f"| {method} | {n} | {m} | {len(runs)} | {b:.3f} | {a:.3f} | {mid:.3f} |")
 
 
 if __name__ == "__main__":
