@@ -4,6 +4,7 @@ the bracket, each started from a heuristic plan (:mod:`.warm`).  Plans are check
 
 from __future__ import annotations
 
+import logging
 import time
 from typing import TYPE_CHECKING
 
@@ -11,6 +12,8 @@ from ..heuristic.relaxed import improve_relaxed, relaxed_routes
 from ..instance import Instance
 from ..plan import Plan
 from .warm import warm_plan, warm_seconds
+
+log = logging.getLogger(__name__)
 
 if TYPE_CHECKING:
     from ..exact.mdtsp.result import MdtspResult
@@ -138,7 +141,6 @@ def _exact(
     """:func:`run_exact` after its checks, with its rival (if any) running."""
     from dataclasses import replace
 
-    from ..errors import TetherplanError
     from ..exact.branch_price import solve_branch_price
     from ..exact.mdtsp.params import MdtspParams
     from ..exact.tethered.solve import solve_tethered_cascade
@@ -151,9 +153,12 @@ def _exact(
     res = solve_tethered_cascade(
         instance, replace(params, time_limit=remaining), levels=levels, warm=warm, lower_bound=lb.lower_bound
     )
-    if res.plan is None:
-        raise TetherplanError(f"the tethered MILP found no plan ({res.status}) within its limits")
-    plan, source = rival.better(res.plan, closed=res.plan.makespan <= lb.lower_bound * (1 + 1e-9))
+    if res.plan is None:  # out of time before the model's first plan: the start is still a checked plan
+        log.warning("the tethered MILP found no plan (%s) within its limits; returning the start", res.status)
+        plan, source = rival.better(warm, closed=warm.makespan <= lb.lower_bound * (1 + 1e-9))
+        source = "start" if source == "method" else source
+    else:
+        plan, source = rival.better(res.plan, closed=res.plan.makespan <= lb.lower_bound * (1 + 1e-9))
     upper = min(plan.makespan, warm.makespan)
     return replace(plan, method="exact").with_stats(
         source=source,

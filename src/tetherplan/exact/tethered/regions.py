@@ -23,9 +23,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
-from ...geometry import triangle_distance
+from ... import tri_scalar
 from ...instance import Instance
 
 FloatArray = NDArray[np.float64]
@@ -99,11 +100,24 @@ class ConflictTable:
         return int(sum(int(mat.sum()) for mat in self.pairs.values()))
 
 
+@njit(cache=True)
+def _distances(
+    one: FloatArray, two: FloatArray, rows: NDArray[np.int64], cols: NDArray[np.int64], out: FloatArray
+) -> None:  # pragma: no cover - compiled
+    """``out[r, q]`` = the distance of triangle ``one[r]`` and ``two[q]`` for each listed pair."""
+    for e in range(len(rows)):
+        r, q = rows[e], cols[e]
+        out[r, q] = tri_scalar.triangle_distance(one[r], two[q])
+
+
 def conflict_table(instance: Instance, tol: float = CONFLICT_TOL) -> ConflictTable:
     """Distances between every region of every pair of vehicles, and which of them conflict.
 
     Bounding boxes farther apart than the threshold skip the exact distance
-    (:func:`tetherplan.geometry.triangle_distance`, which handles degenerate triangles).
+    (:func:`tetherplan.tri_scalar.triangle_distance`, the compiled port of
+    :func:`tetherplan.geometry.triangle_distance`, which handles degenerate triangles).
+    The port agrees with the reference up to the rounding of dot products, far below the
+    margin ``tol`` that a conflict adds to the clearance (``models/tethered.md``).
     """
     scale = instance.scale
     threshold = instance.clearance + tol * scale
@@ -118,8 +132,8 @@ def conflict_table(instance: Instance, tol: float = CONFLICT_TOL) -> ConflictTab
             gap = np.maximum(0.0, apart)
             box = np.linalg.norm(gap, axis=2)
             dist = box.copy()
-            for r, q in zip(*np.nonzero(box <= threshold), strict=True):
-                dist[r, q] = triangle_distance(tris[k][r], tris[j][q])
+            rows, cols = np.nonzero(box <= threshold)
+            _distances(tris[k], tris[j], rows.astype(np.int64), cols.astype(np.int64), dist)
             pairs[(k, j)] = dist <= threshold
             dists[(k, j)] = dist
     return ConflictTable(pairs, dists, threshold)

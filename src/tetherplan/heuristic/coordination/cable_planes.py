@@ -24,9 +24,9 @@ from numba.typed import Dict
 from numpy.typing import NDArray
 
 from ...instance import Instance
+from ...tri_scalar import segment_triangle_distance
 from .schedule import Schedule
 from .tri_distance import _ID_SPAN, last_conflict, reach_down, reach_down_memo, segment_meets_any, triangle_distance
-from .tri_scalar import segment_triangle_distance
 
 FloatArray = NDArray[np.float64]
 DEPOT = -1  # node id of a vehicle's own depot

@@ -10,7 +10,7 @@ geometry, was the cost (some 27 us per grid, 1 us per interval).  Here
   the bracketing rows, the same end and exact-hit rules, the same
   ``slope * (x - x_j) + y_j`` with the same NaN fallbacks), walking the rows instead of
   bisecting, and
-* the interval test keeps its vectors in 3-tuples (:mod:`.tri_scalar`), with the
+* the interval test keeps its vectors in 3-tuples (:mod:`tetherplan.tri_scalar`), with the
   same operations in the same order.
 
 So every value is bit for bit the one of :mod:`.pair_kernel`
@@ -27,7 +27,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from . import tri_scalar
+from ... import tri_scalar
 from .pair_kernel import _first_below
 
 FloatArray = NDArray[np.float64]

@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from . import tri_scalar
+from ... import tri_scalar
 from .tri_distance import _cross, _dot
 
 FloatArray = NDArray[np.float64]

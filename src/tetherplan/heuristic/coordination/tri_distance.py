@@ -18,7 +18,7 @@ from numba import njit
 from numba.typed import Dict
 from numpy.typing import NDArray
 
-from . import tri_scalar
+from ... import tri_scalar
 
 FloatArray = NDArray[np.float64]
 _EPS = 1e-30  # as in tetherplan.geometry

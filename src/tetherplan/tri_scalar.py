@@ -1,13 +1,16 @@
-"""The distances of :mod:`.tri_distance` on 3-tuples of floats, so compiled code allocates nothing.
+"""The triangle distances of :mod:`tetherplan.geometry`, compiled, on 3-tuples of floats.
 
-:mod:`.tri_distance` works on small numpy arrays; inside numba every ``b - a`` or
-``_cross`` then allocates, which made one triangle distance cost about 7 us.  These are
-the same routines, operation for operation (every component is computed by the same
-sequence of IEEE operations, dot products summed ``x + y + z`` in that order), on
-tuples that stay in registers: the results are bit for bit those of :mod:`.tri_distance`
-(``tests/heuristic/coordination/test_tri_scalar.py`` checks it) and so the planner's
-decisions do not change.  The entry points take the (3, 3) triangle arrays the callers
-already hold.
+The core's reference routines (Ericson, *Real-Time Collision Detection*, 2005, Sections
+5.1.5 and 5.1.9) are pure Python; the planner's compiled port on small numpy arrays
+(``heuristic/coordination/tri_distance.py``) allocates on every ``b - a`` inside numba,
+about 7 us per triangle distance.  These are the same routines, operation for operation
+(every component by the same sequence of IEEE operations, dot products summed
+``x + y + z`` in that order), on tuples that stay in registers: bit for bit the results
+of the array port (``tests/test_tri_scalar.py`` checks it), so the planner's decisions do
+not change.  They agree with :mod:`tetherplan.geometry` up to the rounding of dot
+products.  They live in the core because both sides use them: the planner's conflict
+search and the tethered MILP's conflict table (:mod:`tetherplan.exact.tethered.regions`).
+The entry points take the (3, 3) triangle arrays the callers already hold.
 """
 
 from __future__ import annotations

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from tetherplan.heuristic.coordination import tri_distance, tri_scalar
+from tetherplan import tri_scalar
+from tetherplan.heuristic.coordination import tri_distance
 
 
 def _triangles(rng: np.random.Generator, count: int) -> tuple[np.ndarray, np.ndarray]:
