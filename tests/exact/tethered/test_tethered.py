@@ -18,6 +18,7 @@ from tetherplan.exact.tethered.regions import conflict_table, leg_region, region
 from tetherplan.exact.tethered.schedule import first_conflict, slot_regions
 from tetherplan.exact.tethered.solve import export_tethered, solve_tethered, solve_tethered_cascade
 from tetherplan.generate import generate_instance
+from tetherplan.geometry import triangle_distance
 from tetherplan.instance import Instance
 from tetherplan.plan import Plan
 
@@ -29,6 +30,23 @@ def test_leg_region_index_matches_pair_order() -> None:
     for e, (i, j) in enumerate(target_pairs(n)):
         assert leg_region(n, i, j) == leg_region(n, j, i) == 1 + n + e
     assert leg_region(n, n, 2) == leg_region(n, 2, n) == 3
+
+
+@pytest.mark.parametrize(("n", "m", "seed", "clearance"), [(6, 2, 0, 0.0), (7, 3, 3, 0.4)])
+def test_compiled_conflict_distances_match_the_reference_geometry(n: int, m: int, seed: int, clearance: float) -> None:
+    inst = generate_instance(n, m, seed=seed, clearance=clearance)
+    table = conflict_table(inst)
+    tris = [region_triangles(inst, k) for k in range(m)]
+    exact = 0
+    for (k, j), dist in table.distance.items():
+        for r, q in itertools.product(range(len(tris[k])), range(len(tris[j]))):
+            ref = triangle_distance(tris[k][r], tris[j][q])
+            assert table.pairs[(k, j)][r, q] == (ref <= table.threshold)
+            assert dist[r, q] <= ref * (1 + 1e-12) + 1e-12  # a box distance below, or the distance itself
+            if ref <= table.threshold:  # computed exactly, not by its box
+                assert dist[r, q] == pytest.approx(ref, rel=1e-12, abs=1e-12)
+                exact += 1
+    assert exact > 20
 
 
 def test_conflicts_are_symmetric_geometry() -> None:
