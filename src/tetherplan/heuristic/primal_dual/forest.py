@@ -44,7 +44,7 @@ of its next bound event.  The events run as compiled code over flat arrays
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -55,6 +55,7 @@ from . import loop
 
 FloatArray = NDArray[np.float64]
 StopRule = Literal["inactive", "covered"]
+CHUNK = 4096  # events per compiled call when a run can be cancelled (a few ms at n = 1000)
 
 
 @dataclass(frozen=True)
@@ -187,9 +188,23 @@ class PrimalDualForest:
         """Process the next event (Algorithm 3, one pass of the while loop); False when none is left."""
         return self._advance(1) == 1
 
-    def finish(self) -> int:
-        """Process every remaining event in one compiled call; return how many there were."""
-        return self._advance(self.limit + 1)
+    def finish(self, cancel: Callable[[], bool] | None = None) -> int | None:
+        """Process every remaining event; return how many there were.
+
+        Without ``cancel``, in one compiled call.  With it, in calls of :data:`CHUNK` events,
+        asking ``cancel()`` between them; ``None`` when it said yes (the loop is then
+        unfinished).  The compiled loop releases the GIL, so other threads run meanwhile.
+        """
+        if cancel is None:
+            return self._advance(self.limit + 1)
+        done = 0
+        while True:
+            if cancel():
+                return None
+            steps = self._advance(CHUNK)
+            done += steps
+            if steps < CHUNK:
+                return done
 
     def run(self) -> ForestResult:
         """Run to the end and return the result."""

@@ -471,7 +471,7 @@ def _cascade(s: LoopState, p: int, c: int) -> None:  # pragma: no cover - compil
             _deactivate(s, q, slots[:k])
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # the W trials run on threads (:mod:`.pool`)
 def advance(s: LoopState, max_steps: int, covered_stop: bool, cascade: bool, limit: int) -> int:  # pragma: no cover
     """Process up to ``max_steps`` events (one pass of Algorithm 3's while loop each).
 

@@ -37,7 +37,9 @@ pruning, so it gets fewer targets (the known direction).  A trial that does not
 improve the makespan halves ``step`` (``shrink``) and the next trial restarts from the
 best ``W``; the search stops after ``patience`` trials in a row without improvement
 (``patience = 1`` is the paper's "until there is no improvement") or ``max_trials``.
-The parameters are in :class:`PrimalDualParams`.  :func:`grid_primal_dual` is the
+The parameters are in :class:`PrimalDualParams`.  The trial the rule would try next if
+the running one does not improve runs beside it on a second thread (:mod:`.pool`); the
+trials recorded, and so the result, are those of the sequential search.  :func:`grid_primal_dual` is the
 plain alternative: a grid of ``W`` (sampled with a seed when the product is large).
 
 **The dual certificate.**  Every trial's duals, normalised by ``sum W``, are feasible
@@ -61,7 +63,7 @@ trial) is 1-4% worse with about 4 trials.
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -74,9 +76,11 @@ from .costs import vehicle_costs
 from .forest import PrimalDualForest
 from .loop import cost_stack
 from .params import PrimalDualParams, PrimalDualResult, Reading, RouteFn, Trial
+from .pool import TrialPool, default_workers
 from .prune import fill_empty, prune
 
 log = logging.getLogger(__name__)
+Run = tuple[Trial, PrimalDualForest]  # a finished trial and its main loop (for the certificate)
 
 Floats = Sequence[float] | NDArray[np.float64]  # per-vehicle numbers: a list or an instance's array
 
@@ -125,14 +129,20 @@ class _Evaluator:
                 self.routes[key] = tuple(int(x) for x in order)
         return self.routes[key]
 
-    def trial(self, weights: Sequence[float]) -> Trial:
+    def run(self, weights: Floats, cancel: Callable[[], bool] | None = None) -> Run | None:
+        """One trial for ``weights``, not yet recorded; ``None`` if ``cancel()`` said yes on the way.
+
+        Thread-safe: it reads the shared cost stack and fills the route cache (a route is a
+        function of its vehicle and target set, so two threads computing one agree).
+        """
         inst, prm = self.instance, self.params
         w = np.asarray(weights, dtype=float)
         w = w / w.sum()
         order = chain_order(w, inst.speed, prm.reading)
         chain_w = [w[k] for k in order]
         loop = PrimalDualForest(self.cost_stack, chain_w, layers=order, stop=prm.stop, cascade=prm.cascade)  # Alg. 2
-        loop.finish()  # Algorithm 3
+        if loop.finish(cancel) is None:  # Algorithm 3
+            return None
         pos = {k: p for p, k in enumerate(order)}
         trees = loop.depot_trees()
         alloc = prune(
@@ -154,10 +164,21 @@ class _Evaluator:
             events=loop.events,
             shared=alloc.shared,
         )
+        return result, loop
+
+    def record(self, run: Run) -> Trial:
+        """Append a finished trial to the history (and keep its forest if its dual bound is the best)."""
+        result, loop = run
         if self.cert is None or result.dual_bound > self.cert[0].dual_bound:
             self.cert = (result, loop)
         self.history.append(result)
         return result
+
+    def trial(self, weights: Sequence[float]) -> Trial:
+        """Run and record one trial."""
+        run = self.run(weights)
+        assert run is not None  # nothing can cancel it
+        return self.record(run)
 
     def certificate(self) -> DualSolution:
         """The duals of the trial with the largest dual objective, indexed by vehicle."""
@@ -203,6 +224,34 @@ class _Evaluator:
         )
 
 
+def _key(weights: NDArray[np.float64]) -> tuple[float, ...]:
+    """Weights the rule counts as already tried (normalised, to 12 decimals)."""
+    return tuple(np.round(weights, 12))
+
+
+def next_weights(
+    best: Trial, step: float, fails: int, tried: set[tuple[float, ...]], done: int, prm: PrimalDualParams
+) -> tuple[NDArray[np.float64] | None, float, int]:
+    """The W rule's next weights from ``best`` (module docstring), with its ``step`` and ``fails`` then.
+
+    Weights already ``tried`` count as a trial without improvement (the step shrinks);
+    ``None`` once ``done`` trials reach ``max_trials`` or ``fails`` reach ``patience``.
+    """
+    while done < prm.max_trials and fails < prm.patience:
+        tau = np.array(best.tour_times)
+        mean = float(tau.mean())
+        if mean <= 0:
+            break
+        factor = np.clip(tau / mean, 1.0 / prm.max_factor, prm.max_factor) ** step
+        w = np.array(best.weights) * factor
+        w = w / w.sum()
+        if _key(w) not in tried:
+            return w, step, fails
+        fails += 1  # no move left at this step
+        step *= prm.shrink
+    return None, step, fails
+
+
 def solve_primal_dual(
     instance: Instance,
     params: PrimalDualParams | None = None,
@@ -210,6 +259,7 @@ def solve_primal_dual(
     route: RouteFn = simple_tour,
     weights: Sequence[float] | None = None,
     polish: RouteFn | None = None,
+    workers: int | None = None,
 ) -> PrimalDualResult:
     """Algorithm 1 with this project's W rule (module docstring).
 
@@ -225,6 +275,10 @@ def solve_primal_dual(
     polish : callable, optional
         A stronger router with the same interface, applied once to the best trial's
         target sets; a vehicle keeps the shorter of the two tours.
+    workers : int, optional
+        Threads for the trials (default :func:`.pool.default_workers`): with two, the trial
+        the rule asks for next if the running one does not improve runs beside it
+        (:mod:`.pool`).  The result is the same for any number.
 
     Returns
     -------
@@ -235,39 +289,41 @@ def solve_primal_dual(
     w0 = initial_weights(instance.m) if weights is None else tuple(float(x) for x in weights)
     if len(w0) != instance.m or any(not (x > 0 and np.isfinite(x)) for x in w0):
         raise TetherplanError(f"need {instance.m} positive finite weights")
-    best = ev.trial(w0)
-    tried = {tuple(np.round(best.weights, 12))}
+    first = np.asarray(w0, dtype=float)
+    tried = {_key(first / first.sum())}  # the trial normalises its weights
+    neutral = None
     if prm.neutral and prm.max_trials > 1:  # equal effective costs W_k cost^k = distance
         neutral = np.asarray(instance.speed, dtype=float)
         neutral = neutral / neutral.sum()
-        key = tuple(np.round(neutral, 12))
-        if key not in tried:
-            tried.add(key)
-            trial = ev.trial(neutral)
+        if _key(neutral) in tried:
+            neutral = None
+    with TrialPool(ev.run, default_workers() if workers is None else workers) as pool:
+        if neutral is not None:
+            pool.start(neutral)  # independent of the first: side by side
+        best = ev.record(pool.take(first))
+        if neutral is not None:
+            tried.add(_key(neutral))
+            trial = ev.record(pool.take(neutral))
             if trial.makespan < best.makespan * (1 - 1e-12):
                 best = trial
-    step, fails = prm.step, 0
-    while len(ev.history) < prm.max_trials and fails < prm.patience:
-        tau = np.array(best.tour_times)
-        mean = float(tau.mean())
-        if mean <= 0:
-            break
-        factor = np.clip(tau / mean, 1.0 / prm.max_factor, prm.max_factor) ** step
-        w = np.array(best.weights) * factor
-        w = w / w.sum()
-        key = tuple(np.round(w, 12))
-        if key in tried:  # no move left at this step
-            fails += 1
-            step *= prm.shrink
-            continue
-        tried.add(key)
-        trial = ev.trial(w)
-        log.debug("W trial %d: makespan %.6g (best %.6g)", len(ev.history), trial.makespan, best.makespan)
-        if trial.makespan < best.makespan * (1 - 1e-12):
-            best, fails = trial, 0
-        else:
-            fails += 1
-            step *= prm.shrink
+        step, fails = prm.step, 0
+        while True:
+            w, step, fails = next_weights(best, step, fails, tried, len(ev.history), prm)
+            if w is None:
+                break
+            tried.add(_key(w))
+            # what the rule tries next should this trial not improve: run it alongside
+            ahead = next_weights(best, step * prm.shrink, fails + 1, tried, len(ev.history) + 1, prm)[0]
+            if ahead is not None:
+                pool.start(ahead)
+            trial = ev.record(pool.take(w))
+            log.debug("W trial %d: makespan %.6g (best %.6g)", len(ev.history), trial.makespan, best.makespan)
+            if trial.makespan < best.makespan * (1 - 1e-12):
+                best, fails = trial, 0
+                pool.drop()
+            else:
+                fails += 1
+                step *= prm.shrink
     return ev.result("rule", polish)
 
 

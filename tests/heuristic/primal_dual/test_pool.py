@@ -1,0 +1,96 @@
+"""Trials run ahead on threads (pool.py): the same search, whatever the number of workers."""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import pytest
+
+from tetherplan.generate import generate_instance
+from tetherplan.heuristic.primal_dual import forest
+from tetherplan.heuristic.primal_dual.certificate import pd_costs
+from tetherplan.heuristic.primal_dual.forest import PrimalDualForest
+from tetherplan.heuristic.primal_dual.params import PrimalDualParams, PrimalDualResult
+from tetherplan.heuristic.primal_dual.pool import TrialPool, default_workers
+from tetherplan.heuristic.primal_dual.solve import solve_primal_dual
+from tetherplan.instance import Instance
+
+
+def _signature(res: PrimalDualResult) -> tuple:
+    trials = tuple((t.weights, t.order, t.routes, t.makespan, t.dual_bound, t.events) for t in res.history)
+    return res.routes, res.makespan, res.dual_bound, res.weights, trials
+
+
+def _speeds(n: int, m: int, seed: int) -> Instance:
+    inst = generate_instance(n, m, seed=seed)
+    rng = np.random.default_rng(seed)
+    return Instance(depots=inst.depots, targets=inst.targets, speed=rng.uniform(0.5, 2.0, size=m))
+
+
+@pytest.mark.parametrize(("n", "m", "seed"), [(30, 3, 0), (60, 6, 1), (120, 10, 2), (80, 4, 5)])
+def test_two_workers_give_the_search_of_one(n: int, m: int, seed: int) -> None:
+    for inst in (generate_instance(n, m, seed=seed), _speeds(n, m, seed)):
+        one = solve_primal_dual(inst, workers=1)
+        assert len(one.history) >= 4  # the rule ran, with trials that did and did not improve
+        assert _signature(solve_primal_dual(inst, workers=2)) == _signature(one)
+        assert _signature(solve_primal_dual(inst, workers=3)) == _signature(one)
+
+
+def test_patience_and_trial_limits_hold_with_workers() -> None:
+    inst = generate_instance(40, 4, seed=3)
+    for prm in (PrimalDualParams(patience=1), PrimalDualParams(max_trials=3), PrimalDualParams(neutral=False)):
+        one = solve_primal_dual(inst, prm, workers=1)
+        assert len(one.history) <= prm.max_trials
+        assert _signature(solve_primal_dual(inst, prm, workers=2)) == _signature(one)
+
+
+def test_a_cancelled_loop_stops_between_chunks_and_an_uncancelled_one_matches_one_call(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(forest, "CHUNK", 64)
+    inst = generate_instance(60, 5, seed=0)
+    costs = [pd_costs(inst, k) for k in range(inst.m)]
+    weights = [1.0 / (k + 1) for k in range(inst.m)]
+    whole = PrimalDualForest(costs, weights)
+    total = whole.finish()
+    assert total is not None and total > 3 * forest.CHUNK  # so that chunks are exercised
+    chunked = PrimalDualForest(costs, weights)
+    assert chunked.finish(lambda: False) == total
+    assert chunked.dual_total(0) == whole.dual_total(0) and chunked.forests() == whole.forests()
+    asked = []
+    stopped = PrimalDualForest(costs, weights)
+    assert stopped.finish(lambda: asked.append(1) or len(asked) > 1) is None
+    assert stopped.events == forest.CHUNK  # one chunk, then the second question said stop
+
+
+def test_the_pool_runs_ahead_takes_in_order_and_cancels_what_it_drops() -> None:
+    started, cancelled = [], []
+    release = threading.Event()
+
+    def run(w: np.ndarray, cancel: object) -> float | None:
+        started.append(float(w[0]))
+        if cancel is not None:
+            while not release.wait(0.001):
+                if cancel():  # type: ignore[operator]
+                    cancelled.append(float(w[0]))
+                    return None
+        return float(w.sum())
+
+    with TrialPool(run, workers=2) as pool:
+        a, b = np.array([1.0, 2.0]), np.array([3.0, 4.0])
+        pool.start(b)
+        assert pool.take(a) == 3.0  # inline, while b runs ahead
+        pool.drop()  # b is not needed
+    assert cancelled == [3.0]
+    release.set()
+    with TrialPool(run, workers=2) as pool:
+        pool.start(b)
+        assert pool.take(b) == 7.0  # the run started ahead
+    with TrialPool(run, workers=1) as pool:
+        pool.start(b)  # no worker: nothing runs ahead
+        assert pool.take(b) == 7.0
+    assert started.count(3.0) == 3
+    with pytest.raises(ValueError, match="workers"):
+        TrialPool(run, workers=0)
+    assert default_workers() in (1, 2)
