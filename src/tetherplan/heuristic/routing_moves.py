@@ -67,7 +67,7 @@ def best_or_opt(
     return best, b_start, b_len, b_edge, b_rev
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # routes are polished on threads (primal_dual/solve.py)
 def local_search(cost: FloatArray, tour: IntArray, eps: float, max_moves: int) -> IntArray:  # pragma: no cover
     """Apply the better of the best 2-opt and Or-opt moves until neither gains more than ``eps``."""
     tour = tour.copy()

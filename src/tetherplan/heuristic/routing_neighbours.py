@@ -30,7 +30,7 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # routes are polished on threads (primal_dual/solve.py)
 def neighbour_lists(cost: FloatArray, k: int) -> IntArray:  # pragma: no cover - compiled
     """The ``k`` nearest other nodes of every node, nearest first (ties: lower index first).
 
@@ -185,7 +185,7 @@ def _try_or_opt(
     return np.empty(0, dtype=np.int64)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # routes are polished on threads (primal_dual/solve.py)
 def local_search(
     cost: FloatArray, tour: IntArray, neigh: IntArray, active: IntArray, eps: float, max_moves: int
 ) -> IntArray:  # pragma: no cover - compiled

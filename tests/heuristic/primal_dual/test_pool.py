@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+from functools import partial
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ from tetherplan.heuristic.primal_dual.forest import PrimalDualForest
 from tetherplan.heuristic.primal_dual.params import PrimalDualParams, PrimalDualResult
 from tetherplan.heuristic.primal_dual.pool import TrialPool, default_workers
 from tetherplan.heuristic.primal_dual.solve import solve_primal_dual
+from tetherplan.heuristic.routing import route
 from tetherplan.instance import Instance
 
 
@@ -35,6 +37,17 @@ def test_two_workers_give_the_search_of_one(n: int, m: int, seed: int) -> None:
         assert len(one.history) >= 4  # the rule ran, with trials that did and did not improve
         assert _signature(solve_primal_dual(inst, workers=2)) == _signature(one)
         assert _signature(solve_primal_dual(inst, workers=3)) == _signature(one)
+
+
+def test_polishing_on_threads_gives_the_tours_of_one_thread() -> None:
+    for seed, n in ((0, 60), (1, 130)):
+        inst = generate_instance(n, 2, seed=seed)  # the short-tour and long-tour searches
+
+        polish = partial(route, seed=seed)
+
+        one = solve_primal_dual(inst, polish=polish, workers=1)
+        assert one.routes != min(one.history, key=lambda t: t.makespan).routes  # the polish changed tours
+        assert _signature(solve_primal_dual(inst, polish=polish, workers=2)) == _signature(one)
 
 
 def test_patience_and_trial_limits_hold_with_workers() -> None:

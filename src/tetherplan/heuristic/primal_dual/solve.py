@@ -64,6 +64,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from numpy.typing import NDArray
@@ -195,14 +196,23 @@ class _Evaluator:
             components=tuple(comps[p] for p in by_vehicle),
         )
 
-    def result(self, search: str, polish: RouteFn | None = None) -> PrimalDualResult:
+    def result(self, search: str, polish: RouteFn | None = None, workers: int = 1) -> PrimalDualResult:
+        """The best trial, its routes polished (one vehicle per call, on ``workers`` threads), and the certificate."""
         best = min(self.history, key=lambda tr: tr.makespan)  # Algorithm 1, line 7 (first of ties)
         routes = list(best.routes)
         if polish is not None:
-            for k, r in enumerate(routes):
-                if len(r) < 3:
-                    continue
-                cand = [int(x) for x in polish(self.travel[k], self.instance.n, list(r))]
+            todo = [k for k, r in enumerate(routes) if len(r) >= 3]
+
+            def polished(k: int) -> list[int]:  # a function of its vehicle alone: any thread, same tour
+                return [int(x) for x in polish(self.travel[k], self.instance.n, list(routes[k]))]
+
+            if workers > 1 and len(todo) > 1:
+                with ThreadPoolExecutor(max_workers=workers) as pool:
+                    cands = list(pool.map(polished, todo))
+            else:
+                cands = [polished(k) for k in todo]
+            for k, cand in zip(todo, cands, strict=True):
+                r = routes[k]
                 if sorted(cand) != sorted(r):
                     raise RuntimeError(f"polish returned {cand} for nodes {sorted(r)}")
                 if self.instance.tour_time(k, cand) < self.instance.tour_time(k, list(r)):
@@ -278,7 +288,8 @@ def solve_primal_dual(
     workers : int, optional
         Threads for the trials (default :func:`.pool.default_workers`): with two, the trial
         the rule asks for next if the running one does not improve runs beside it
-        (:mod:`.pool`).  The result is the same for any number.
+        (:mod:`.pool`), and ``polish`` routes the vehicles on as many threads (so it must be
+        thread-safe: a function of its arguments).  The result is the same for any number.
 
     Returns
     -------
@@ -297,7 +308,8 @@ def solve_primal_dual(
         neutral = neutral / neutral.sum()
         if _key(neutral) in tried:
             neutral = None
-    with TrialPool(ev.run, default_workers() if workers is None else workers) as pool:
+    threads = default_workers() if workers is None else workers
+    with TrialPool(ev.run, threads) as pool:
         if neutral is not None:
             pool.start(neutral)  # independent of the first: side by side
         best = ev.record(pool.take(first))
@@ -324,7 +336,7 @@ def solve_primal_dual(
             else:
                 fails += 1
                 step *= prm.shrink
-    return ev.result("rule", polish)
+    return ev.result("rule", polish, threads)
 
 
 def grid_weights(
