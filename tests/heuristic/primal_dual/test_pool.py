@@ -2,18 +2,21 @@
 
 from __future__ import annotations
 
+import multiprocessing
 import threading
 from functools import partial
+from multiprocessing import Queue
 
 import numpy as np
 import pytest
 
+from tetherplan.errors import TetherplanError
 from tetherplan.generate import generate_instance
 from tetherplan.heuristic.primal_dual import forest
 from tetherplan.heuristic.primal_dual.certificate import pd_costs
 from tetherplan.heuristic.primal_dual.forest import PrimalDualForest
 from tetherplan.heuristic.primal_dual.params import PrimalDualParams, PrimalDualResult
-from tetherplan.heuristic.primal_dual.pool import TrialPool, default_workers
+from tetherplan.heuristic.primal_dual.pool import THREADS_ENV, TrialPool, default_workers
 from tetherplan.heuristic.primal_dual.solve import solve_primal_dual
 from tetherplan.heuristic.routing import route
 from tetherplan.instance import Instance
@@ -106,4 +109,28 @@ def test_the_pool_runs_ahead_takes_in_order_and_cancels_what_it_drops() -> None:
     assert started.count(3.0) == 3
     with pytest.raises(ValueError, match="workers"):
         TrialPool(run, workers=0)
+
+
+def test_default_workers_follow_the_environment_and_refuse_nonsense(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv(THREADS_ENV, raising=False)
     assert default_workers() in (1, 2)
+    monkeypatch.setenv(THREADS_ENV, "3")
+    assert default_workers() == 3
+    for bad in ("0", "two", "-1"):
+        monkeypatch.setenv(THREADS_ENV, bad)
+        with pytest.raises(TetherplanError, match=THREADS_ENV):
+            default_workers()
+
+
+def _workers_in_child(out: Queue) -> None:
+    out.put(default_workers())
+
+
+def test_a_child_process_runs_its_trials_on_one_thread(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv(THREADS_ENV, raising=False)
+    ctx = multiprocessing.get_context("fork")
+    out = ctx.Queue()
+    child = ctx.Process(target=_workers_in_child, args=(out,))
+    child.start()
+    assert out.get(timeout=60) == 1
+    child.join(timeout=60)

@@ -16,6 +16,7 @@ of workers (``tests/heuristic/primal_dual/test_pool.py``).
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import threading
 from collections.abc import Callable
@@ -26,13 +27,32 @@ from typing import Generic, TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
+from ...errors import TetherplanError
+
+THREADS_ENV = "TETHERPLAN_THREADS"
 R = TypeVar("R")
 Weights = NDArray[np.float64]
 RunFn = Callable[[Weights, Callable[[], bool] | None], "R | None"]
 
 
 def default_workers() -> int:
-    """Threads for the trials: two (the main thread and one ahead) when two cores are free to us."""
+    """Threads for the trials: the environment's ``TETHERPLAN_THREADS`` if set, else two (the main
+    thread and one ahead) when two cores are free to us.
+
+    A child process of ``multiprocessing`` (a sweep's worker, a race) gets one: its siblings
+    already share the cores.
+    """
+    text = os.environ.get(THREADS_ENV, "").strip()
+    if text:
+        try:
+            value = int(text)
+        except ValueError:
+            value = 0
+        if value < 1:
+            raise TetherplanError(f"{THREADS_ENV} must be a positive integer, not {text!r}")
+        return value
+    if multiprocessing.parent_process() is not None:
+        return 1
     try:
         cores = len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux
