@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from oracle import min_tether_distance
 from tetherplan import Instance, Plan, check_plan
 
-SETTINGS = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
 
 
 @st.composite

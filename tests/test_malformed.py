@@ -79,3 +79,12 @@ def test_unsupported_tsplib_type(tmp_path, capsys):
     bad.write_text("NAME: geo\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: GEO\nNODE_COORD_SECTION\n1 1 1\n2 2 2\nEOF\n")
     assert main(["check", str(bad), str(DATA / "tiny_plan.json"), "--vehicles", "2"]) == 2
     assert "'GEO' is not supported" in capsys.readouterr().err
+
+
+def test_a_bad_thread_count_gives_one_line_and_exit_2(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("TETHERPLAN_THREADS", "many")
+    assert main(["solve", str(DATA / "tiny.json"), "--method", "relaxed", "--out", "x.json"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "TETHERPLAN_THREADS must be a positive integer" in err
+    assert not (tmp_path / "x.json").exists()
