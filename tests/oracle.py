@@ -21,7 +21,8 @@ from scipy.optimize import minimize_scalar
 from tetherplan import Instance, Plan
 from tetherplan.geometry import segment_distance
 
-_EPS = 1e-30
+_EPS = 1e-30  # as in tetherplan.geometry
+_PARALLEL = 1e-12
 
 
 def positions(trajectory: np.ndarray, times: np.ndarray) -> np.ndarray:
@@ -33,8 +34,8 @@ def positions(trajectory: np.ndarray, times: np.ndarray) -> np.ndarray:
     span = stamps[i + 1] - stamps[i]
     w = np.clip(np.where(span > 0, (times - stamps[i]) / np.where(span > 0, span, 1.0), 0.0), 0.0, 1.0)
     out = trajectory[i, 1:] + w[:, None] * (trajectory[i + 1, 1:] - trajectory[i, 1:])
-    out[times <= stamps[0]] = trajectory[0, 1:]
     out[times >= stamps[-1]] = trajectory[-1, 1:]
+    out[times <= stamps[0]] = trajectory[0, 1:]  # last, as VehiclePlan.position tests it first
     return out
 
 
@@ -45,6 +46,11 @@ def segment_distances(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.nda
     a, e, f = (d1 * d1).sum(1), (d2 * d2).sum(1), (d2 * r).sum(1)
     c, b = (d1 * r).sum(1), (d1 * d2).sum(1)
     safe_a, safe_e = np.where(a > _EPS, a, 1.0), np.where(e > _EPS, e, 1.0)
+
+    def apart(s: np.ndarray, t: np.ndarray) -> np.ndarray:
+        gap = r + d1 * s[:, None] - d2 * t[:, None]
+        return np.sqrt((gap * gap).sum(1))
+
     denom = a * e - b * b
     # both proper: the closest points of the lines, clamped to the segments
     s = np.where(denom != 0, np.clip((b * f - c * e) / np.where(denom != 0, denom, 1.0), 0.0, 1.0), 0.0)
@@ -56,8 +62,20 @@ def segment_distances(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.nda
     point1, point2 = a <= _EPS, e <= _EPS
     s = np.where(point1, 0.0, np.where(point2, np.clip(-c / safe_a, 0.0, 1.0), s))
     t = np.where(point1 & point2, 0.0, np.where(point1, np.clip(f / safe_e, 0.0, 1.0), np.where(point2, 0.0, t)))
-    gap = (p1 + d1 * s[:, None]) - (p2 + d2 * t[:, None])
-    return np.sqrt((gap * gap).sum(1))
+    out = apart(s, t)
+    # (nearly) parallel proper segments: a closest pair has an endpoint, so the best of the four
+    # endpoint projections (the interior formula loses its precision there)
+    parallel = ~point1 & ~point2 & (denom <= _PARALLEL * a * e)
+    if parallel.any():
+        zero, one = np.zeros_like(a), np.ones_like(a)
+        ends = [
+            apart(zero, np.clip(f / safe_e, 0.0, 1.0)),
+            apart(one, np.clip((b + f) / safe_e, 0.0, 1.0)),
+            apart(np.clip(-c / safe_a, 0.0, 1.0), zero),
+            apart(np.clip((b - c) / safe_a, 0.0, 1.0), one),
+        ]
+        out = np.where(parallel, np.minimum.reduce(ends), out)
+    return out
 
 
 def sampled_distances(instance: Instance, plan: Plan, i: int, j: int, grid: np.ndarray) -> np.ndarray:

@@ -16,8 +16,10 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "tetherplan"
 CORE = {"instance", "plan", "geometry", "check", "tours", "tri_scalar", "errors"}
 ABOVE = {"bounds", "experiments", "methods", "cli", "report", "viz", "plotting", "__main__"}
+LAYER = {"generate", "io", "tsplib"}  # the generator and the file layer: the core and each other only
 FORBIDDEN = {
     "core": set(),  # filled below: everything outside the core
+    "layer": {"heuristic", "exact"} | ABOVE,
     "heuristic": {"exact"} | ABOVE,
     "exact": {"heuristic"} | ABOVE,
 }
@@ -54,10 +56,14 @@ def _imports(path: Path) -> set[str]:
 
 def _area(path: Path) -> str:
     top = _module(path)[0] if _module(path) else "__init__"
-    return "core" if top in CORE else top
+    return "core" if top in CORE else "layer" if top in LAYER else top
 
 
 SOURCES = sorted(PACKAGE.rglob("*.py"))
+
+
+def test_the_sources_are_found() -> None:
+    assert len(SOURCES) > 100 and (PACKAGE / "check.py") in SOURCES
 
 
 @pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(PACKAGE)))

@@ -19,9 +19,14 @@ def test_segment_distances_match_the_scalar_one_in_every_branch() -> None:
     q2[2::9], p2[2::9] = p1[2::9], p1[2::9]  # both points at once, sometimes
     q2[3::11] = p2[3::11] + 2.0 * (q1[3::11] - p1[3::11])  # parallel
     q2[4::13] = p1[4::13]  # touching
+    # a shared endpoint, the second folding back along the first 1e-8 rad off parallel: there the
+    # interior formula is off by about 3e-8 (the reference's endpoint branch)
+    tilt = 1e-8 * rng.normal(size=(len(p1[5::17]), 3))
+    p2[5::17], q2[5::17] = q1[5::17], q1[5::17] - 0.5 * (q1[5::17] - p1[5::17]) + tilt
     got = segment_distances(p1, q1, p2, q2)
     want = np.array([segment_distance(*rows) for rows in zip(p1, q1, p2, q2, strict=True)])
     assert got == pytest.approx(want, rel=1e-9, abs=1e-12)
+    assert np.all(got[5::17] == 0.0)
 
 
 def test_sampled_distances_match_positions_of_the_plan() -> None:

@@ -141,6 +141,7 @@ def _exact(
     """:func:`run_exact` after its checks, with its rival (if any) running."""
     from dataclasses import replace
 
+    from ..errors import TetherplanError
     from ..exact.branch_price import solve_branch_price
     from ..exact.mdtsp.params import MdtspParams
     from ..exact.tethered.solve import solve_tethered_cascade
@@ -153,7 +154,9 @@ def _exact(
     res = solve_tethered_cascade(
         instance, replace(params, time_limit=remaining), levels=levels, warm=warm, lower_bound=lb.lower_bound
     )
-    if res.plan is None:  # out of time before the model's first plan: the start is still a checked plan
+    if res.plan is None and res.status not in ("time_limit", "node_limit"):  # a failure, not a limit
+        raise TetherplanError(f"the tethered MILP found no plan ({res.status})")
+    if res.plan is None:  # a limit before the model's first plan: the start is still a (checked) plan
         log.warning("the tethered MILP found no plan (%s) within its limits; returning the start", res.status)
         plan, source = rival.better(warm, closed=warm.makespan <= lb.lower_bound * (1 + 1e-9))
         source = "start" if source == "method" else source
@@ -162,6 +165,7 @@ def _exact(
     upper = min(plan.makespan, warm.makespan)
     return replace(plan, method="exact").with_stats(
         source=source,
+        model_plan=res.plan is not None,
         status=res.status,
         model_makespan=res.model_makespan,
         model_bound=res.model_bound,

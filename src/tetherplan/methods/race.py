@@ -18,6 +18,7 @@ from multiprocessing.connection import Connection
 from typing import Any
 
 from ..check import check_plan
+from ..heuristic.primal_dual.pool import one_thread
 from ..heuristic.relaxed import improve_relaxed, relaxed_routes
 from ..instance import Instance
 from ..plan import Plan
@@ -136,14 +137,18 @@ class ImprovedRace:
     def __init__(self, instance: Instance, *, seed: int, time_limit: float | None, start: float) -> None:
         self.instance = instance
         self.race = None
+        self._threads = one_thread()  # while the child runs, the method keeps to its own core
         if time_limit is not None and time_limit > 0:
             self.race = start_race(instance, seed=seed, deadline=start + time_limit, kind="improved")
 
     def __enter__(self) -> ImprovedRace:
+        if self.race is not None:
+            self._threads.__enter__()
         return self
 
     def __exit__(self, *exc: object) -> None:
         if self.race is not None:
+            self._threads.__exit__(None, None, None)
             self.race.stop()
 
     def better(self, plan: Plan, *, closed: bool) -> tuple[Plan, str]:

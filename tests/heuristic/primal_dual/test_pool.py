@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import multiprocessing
 import threading
+from collections.abc import Callable
 from functools import partial
 from multiprocessing import Queue
 
@@ -16,7 +17,7 @@ from tetherplan.heuristic.primal_dual import forest
 from tetherplan.heuristic.primal_dual.certificate import pd_costs
 from tetherplan.heuristic.primal_dual.forest import PrimalDualForest
 from tetherplan.heuristic.primal_dual.params import PrimalDualParams, PrimalDualResult
-from tetherplan.heuristic.primal_dual.pool import THREADS_ENV, TrialPool, default_workers
+from tetherplan.heuristic.primal_dual.pool import THREADS_ENV, TrialPool, default_workers, one_thread
 from tetherplan.heuristic.primal_dual.solve import solve_primal_dual
 from tetherplan.heuristic.routing import route
 from tetherplan.instance import Instance
@@ -81,32 +82,36 @@ def test_a_cancelled_loop_stops_between_chunks_and_an_uncancelled_one_matches_on
 
 
 def test_the_pool_runs_ahead_takes_in_order_and_cancels_what_it_drops() -> None:
-    started, cancelled = [], []
-    release = threading.Event()
+    running, release = threading.Event(), threading.Event()
+    cancelled: list[float] = []
 
-    def run(w: np.ndarray, cancel: object) -> float | None:
-        started.append(float(w[0]))
-        if cancel is not None:
+    def run(w: np.ndarray, cancel: Callable[[], bool] | None) -> float | None:
+        if w[0] == 3.0 and cancel is not None:  # b on a worker: runs until released or cancelled
+            running.set()
             while not release.wait(0.001):
-                if cancel():  # type: ignore[operator]
-                    cancelled.append(float(w[0]))
+                if cancel():
+                    cancelled.append(float(w.sum()))
                     return None
+        if w[0] < 0:
+            raise ValueError("a failing trial")
         return float(w.sum())
 
+    a, b = np.array([1.0, 2.0]), np.array([3.0, 4.0])
     with TrialPool(run, workers=2) as pool:
-        a, b = np.array([1.0, 2.0]), np.array([3.0, 4.0])
         pool.start(b)
-        assert pool.take(a) == 3.0  # inline, while b runs ahead
-        pool.drop()  # b is not needed
-    assert cancelled == [3.0]
+        assert running.wait(30)  # b is running, so drop() must stop it from inside
+        assert pool.take(a) == 3.0  # on the other worker, while b runs
+        pool.drop()
+    assert cancelled == [7.0]
     release.set()
     with TrialPool(run, workers=2) as pool:
         pool.start(b)
         assert pool.take(b) == 7.0  # the run started ahead
+        with pytest.raises(ValueError, match="failing"):
+            pool.take(np.array([-1.0, 0.0]))
     with TrialPool(run, workers=1) as pool:
-        pool.start(b)  # no worker: nothing runs ahead
+        pool.start(b)  # no worker: nothing runs ahead, the run is inline
         assert pool.take(b) == 7.0
-    assert started.count(3.0) == 3
     with pytest.raises(ValueError, match="workers"):
         TrialPool(run, workers=0)
 
@@ -120,6 +125,13 @@ def test_default_workers_follow_the_environment_and_refuse_nonsense(monkeypatch:
         monkeypatch.setenv(THREADS_ENV, bad)
         with pytest.raises(TetherplanError, match=THREADS_ENV):
             default_workers()
+
+
+def test_one_thread_wins_inside_its_block(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(THREADS_ENV, "2")
+    with one_thread():
+        assert default_workers() == 1
+    assert default_workers() == 2
 
 
 def _workers_in_child(out: Queue) -> None:

@@ -4,14 +4,14 @@ The W rule (:mod:`.solve`) is sequential: the weights of a trial depend on wheth
 before improved the makespan.  Yet the weights it tries after a trial that does *not*
 improve are known before that trial ends (the same best trial, the step times ``shrink``),
 and most rule trials do not improve (the search ends on ``patience`` of them).  So while
-the main thread runs a trial, a worker runs that next one beside it; if the trial improves,
-the worker's run is cancelled (its compiled loop, which releases the GIL, is asked between
-chunks of events: :meth:`.forest.PrimalDualForest.finish`).  Independent trials (the first
-two of the rule, a grid's) simply run side by side.
+one worker runs a trial, another runs that next one beside it; if the trial improves, the
+run ahead is cancelled (its compiled loop, which releases the GIL, is asked between chunks
+of events: :meth:`.forest.PrimalDualForest.finish`).  The first two trials of the rule are
+independent and simply run side by side.  The caller's thread only hands out runs and waits.
 
-A run is a function of its weights alone, and the caller records only the runs the
-sequential search would make, in its order, so the result does not depend on the number
-of workers (``tests/heuristic/primal_dual/test_pool.py``).
+A run is a function of its weights alone (so ``route`` must be too), and the caller records
+only the runs the sequential search would make, in its order, so the result does not depend
+on the number of workers (``tests/heuristic/primal_dual/test_pool.py``).
 """
 
 from __future__ import annotations
@@ -19,8 +19,10 @@ from __future__ import annotations
 import multiprocessing
 import os
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
+from contextlib import contextmanager
+from contextvars import ContextVar
 from types import TracebackType
 from typing import Generic, TypeVar
 
@@ -30,18 +32,31 @@ from numpy.typing import NDArray
 from ...errors import TetherplanError
 
 THREADS_ENV = "TETHERPLAN_THREADS"
+_ONE: ContextVar[bool] = ContextVar("one_thread", default=False)
 R = TypeVar("R")
 Weights = NDArray[np.float64]
 RunFn = Callable[[Weights, Callable[[], bool] | None], "R | None"]
 
 
-def default_workers() -> int:
-    """Threads for the trials: the environment's ``TETHERPLAN_THREADS`` if set, else two (the main
-    thread and one ahead) when two cores are free to us.
+@contextmanager
+def one_thread() -> Iterator[None]:
+    """Inside it, :func:`default_workers` is 1 on this thread (a race's child has the other core)."""
+    token = _ONE.set(True)
+    try:
+        yield
+    finally:
+        _ONE.reset(token)
 
-    A child process of ``multiprocessing`` (a sweep's worker, a race) gets one: its siblings
-    already share the cores.
+
+def default_workers() -> int:
+    """Threads for the trials: the environment's ``TETHERPLAN_THREADS`` if set, else two (one
+    running, one ahead) when the process may run on at least two cores (the load is not looked at).
+
+    Inside :func:`one_thread`, and in a child process of ``multiprocessing`` (a sweep's worker, a
+    race), it is one: the other core is taken.
     """
+    if _ONE.get():
+        return 1
     text = os.environ.get(THREADS_ENV, "").strip()
     if text:
         try:
@@ -61,7 +76,7 @@ def default_workers() -> int:
 
 
 class TrialPool(Generic[R]):
-    """Runs ``run(weights, cancel)`` for weights started ahead, and inline for the rest.
+    """Runs ``run(weights, cancel)`` on ``workers`` threads, ahead when asked.
 
     ``workers = 1`` runs everything inline, in the caller's order, as without a pool.
     """
@@ -70,7 +85,7 @@ class TrialPool(Generic[R]):
         if workers < 1:
             raise ValueError("workers must be at least 1")
         self._run = run
-        self._pool = ThreadPoolExecutor(max_workers=workers - 1) if workers > 1 else None
+        self._pool = ThreadPoolExecutor(max_workers=workers) if workers > 1 else None
         self._ahead: dict[bytes, tuple[Future[R | None], threading.Event]] = {}
 
     def __enter__(self) -> TrialPool[R]:
@@ -90,18 +105,19 @@ class TrialPool(Generic[R]):
         self._ahead[key] = (self._pool.submit(self._run, weights, stop.is_set), stop)
 
     def take(self, weights: Weights) -> R:
-        """The run of ``weights``: the one started ahead, else run here and now."""
-        started = self._ahead.pop(weights.tobytes(), None)
-        if started is not None:
-            future, _ = started
-            if not future.cancel():  # running or done on the worker: wait for it
+        """The run of ``weights``: the one started ahead, else one started now; waits for it."""
+        if self._pool is None:
+            result = self._run(weights, None)
+        else:
+            self.start(weights)
+            future, stop = self._ahead.pop(weights.tobytes())
+            try:
                 result = future.result()
-                if result is None:  # only drop() cancels, and it forgets the run
-                    raise RuntimeError("a trial taken from the pool had been cancelled")
-                return result
-        result = self._run(weights, None)
-        if result is None:
-            raise RuntimeError("a trial without a cancel callback returned None")
+            except BaseException:  # an interrupt while waiting: do not leave the run going
+                stop.set()
+                raise
+        if result is None:  # only drop() cancels, and it forgets the run
+            raise RuntimeError("a trial taken from the pool had been cancelled")
         return result
 
     def drop(self) -> None:

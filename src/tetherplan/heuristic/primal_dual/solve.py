@@ -197,9 +197,14 @@ class _Evaluator:
         )
 
     def result(self, search: str, polish: RouteFn | None = None, workers: int = 1) -> PrimalDualResult:
-        """The best trial, its routes polished (one vehicle per call, on ``workers`` threads), and the certificate."""
+        """The best trial, its routes polished (one vehicle per call, on ``workers`` threads), and the certificate.
+
+        With threads, the certificate is built on this one while the tours are polished: the
+        polish's local searches release the GIL.
+        """
         best = min(self.history, key=lambda tr: tr.makespan)  # Algorithm 1, line 7 (first of ties)
         routes = list(best.routes)
+        dual = None
         if polish is not None:
             todo = [k for k, r in enumerate(routes) if len(r) >= 3]
 
@@ -208,7 +213,9 @@ class _Evaluator:
 
             if workers > 1 and len(todo) > 1:
                 with ThreadPoolExecutor(max_workers=workers) as pool:
-                    cands = list(pool.map(polished, todo))
+                    pending = pool.map(polished, todo)  # submitted at once
+                    dual = self.certificate()
+                    cands = list(pending)
             else:
                 cands = [polished(k) for k in todo]
             for k, cand in zip(todo, cands, strict=True):
@@ -218,7 +225,8 @@ class _Evaluator:
                 if self.instance.tour_time(k, cand) < self.instance.tour_time(k, list(r)):
                     routes[k] = tuple(cand)
         makespan = max(self.instance.tour_time(k, list(r)) for k, r in enumerate(routes))
-        dual = self.certificate()
+        if dual is None:
+            dual = self.certificate()
         return PrimalDualResult(
             routes=tuple(routes),
             makespan=makespan,
@@ -288,8 +296,9 @@ def solve_primal_dual(
     workers : int, optional
         Threads for the trials (default :func:`.pool.default_workers`): with two, the trial
         the rule asks for next if the running one does not improve runs beside it
-        (:mod:`.pool`), and ``polish`` routes the vehicles on as many threads (so it must be
-        thread-safe: a function of its arguments).  The result is the same for any number.
+        (:mod:`.pool`), and ``polish`` routes the vehicles on as many threads.  So ``route``
+        and ``polish`` must be thread-safe, functions of their arguments alone (also because
+        a trial run ahead may be thrown away).  The result is the same for any number.
 
     Returns
     -------
