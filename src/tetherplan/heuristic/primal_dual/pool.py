@@ -52,8 +52,9 @@ def default_workers() -> int:
     """Threads for the trials: the environment's ``TETHERPLAN_THREADS`` if set, else two (one
     running, one ahead) when the process may run on at least two cores (the load is not looked at).
 
-    Inside :func:`one_thread`, and in a child process of ``multiprocessing`` (a sweep's worker, a
-    race), it is one: the other core is taken.
+    Inside :func:`one_thread` it is one whatever the environment says; without the variable, so
+    is it in a child process of ``multiprocessing`` (a sweep's worker, a race): the other core is
+    taken.
     """
     if _ONE.get():
         return 1
