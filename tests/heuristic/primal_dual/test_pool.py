@@ -18,7 +18,7 @@ from tetherplan.heuristic.primal_dual.certificate import pd_costs
 from tetherplan.heuristic.primal_dual.forest import PrimalDualForest
 from tetherplan.heuristic.primal_dual.params import PrimalDualParams, PrimalDualResult
 from tetherplan.heuristic.primal_dual.pool import THREADS_ENV, TrialPool, default_workers, one_thread
-from tetherplan.heuristic.primal_dual.solve import solve_primal_dual
+from tetherplan.heuristic.primal_dual.solve import grid_primal_dual, solve_primal_dual
 from tetherplan.heuristic.routing import route
 from tetherplan.instance import Instance
 
@@ -52,6 +52,13 @@ def test_polishing_on_threads_gives_the_tours_of_one_thread() -> None:
         one = solve_primal_dual(inst, polish=polish, workers=1)
         assert one.routes != min(one.history, key=lambda t: t.makespan).routes  # the polish changed tours
         assert _signature(solve_primal_dual(inst, polish=polish, workers=2)) == _signature(one)
+
+
+def test_a_grid_on_threads_is_the_grid_in_order() -> None:
+    inst = _speeds(50, 4, 7)
+    one = grid_primal_dual(inst, workers=1, max_points=8)
+    assert len(one.history) == 8
+    assert _signature(grid_primal_dual(inst, workers=2, max_points=8)) == _signature(one)
 
 
 def test_patience_and_trial_limits_hold_with_workers() -> None:

@@ -6,8 +6,9 @@ improve are known before that trial ends (the same best trial, the step times ``
 and most rule trials do not improve (the search ends on ``patience`` of them).  So while
 one worker runs a trial, another runs that next one beside it; if the trial improves, the
 run ahead is cancelled (its compiled loop, which releases the GIL, is asked between chunks
-of events: :meth:`.forest.PrimalDualForest.finish`).  The first two trials of the rule are
-independent and simply run side by side.  The caller's thread only hands out runs and waits.
+of events: :meth:`.forest.PrimalDualForest.finish`).  The first two trials of the rule, and
+the points of a grid, are independent and simply run side by side.  The caller's thread only
+hands out runs and waits.
 
 A run is a function of its weights alone (so ``route`` must be too), and the caller records
 only the runs the sequential search would make, in its order, so the result does not depend

@@ -392,14 +392,21 @@ def grid_primal_dual(
     max_points: int = 12,
     seed: int = 0,
     polish: RouteFn | None = None,
+    workers: int | None = None,
 ) -> PrimalDualResult:
     """The plain alternative to the W rule: try every point of :func:`grid_weights`, keep the best.
 
     ``levels`` multiply ``speed_k`` (level 1 everywhere = equal effective costs);
-    ``polish`` as in :func:`solve_primal_dual`.
+    ``polish`` and ``workers`` as in :func:`solve_primal_dual` (the points are independent, so
+    ``workers`` of them run at once; they are recorded in the grid's order).
     """
     prm = params or PrimalDualParams()
     ev = _Evaluator(instance, prm, route)
-    for w in grid_weights(instance.m, instance.speed, levels, max_points, seed):
-        ev.trial(w)
-    return ev.result("grid", polish)
+    points = [np.asarray(w, dtype=float) for w in grid_weights(instance.m, instance.speed, levels, max_points, seed)]
+    threads = default_workers() if workers is None else workers
+    with TrialPool(ev.run, threads) as pool:
+        for w in points:
+            pool.start(w)
+        for w in points:
+            ev.record(pool.take(w))
+    return ev.result("grid", polish, threads)
