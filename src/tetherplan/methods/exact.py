@@ -158,10 +158,10 @@ def _exact(
         raise TetherplanError(f"the tethered MILP found no plan ({res.status})")
     if res.plan is None:  # a limit before the model's first plan: the start is still a (checked) plan
         log.warning("the tethered MILP found no plan (%s) within its limits; returning the start", res.status)
-        plan, source = rival.better(warm, closed=warm.makespan <= lb.lower_bound * (1 + 1e-9))
-        source = "start" if source == "method" else source
-    else:
-        plan, source = rival.better(res.plan, closed=res.plan.makespan <= lb.lower_bound * (1 + 1e-9))
+    found = warm if res.plan is None else res.plan
+    plan, source = rival.better(found, closed=found.makespan <= lb.lower_bound * (1 + 1e-9))
+    if res.plan is None and source == "method":
+        source = "start"
     upper = min(plan.makespan, warm.makespan)
     return replace(plan, method="exact").with_stats(
         source=source,

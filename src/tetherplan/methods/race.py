@@ -14,6 +14,7 @@ from __future__ import annotations
 import logging
 import multiprocessing as mp
 import time
+from contextlib import ExitStack
 from multiprocessing.connection import Connection
 from typing import Any
 
@@ -137,18 +138,18 @@ class ImprovedRace:
     def __init__(self, instance: Instance, *, seed: int, time_limit: float | None, start: float) -> None:
         self.instance = instance
         self.race = None
-        self._threads = one_thread()  # while the child runs, the method keeps to its own core
+        self._scope = ExitStack()
         if time_limit is not None and time_limit > 0:
             self.race = start_race(instance, seed=seed, deadline=start + time_limit, kind="improved")
 
     def __enter__(self) -> ImprovedRace:
         if self.race is not None:
-            self._threads.__enter__()
+            self._scope.enter_context(one_thread())  # while the child runs, the method keeps to its own core
         return self
 
     def __exit__(self, *exc: object) -> None:
+        self._scope.close()
         if self.race is not None:
-            self._threads.__exit__(None, None, None)
             self.race.stop()
 
     def better(self, plan: Plan, *, closed: bool) -> tuple[Plan, str]:
