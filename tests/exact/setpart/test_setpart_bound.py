@@ -91,3 +91,55 @@ def test_lower_passed_in_is_a_floor_and_output_is_json() -> None:
     assert data["value"] == b.value and data["status"] == b.status
     assert data["proven"] == (b.certificate is not None)
     assert len(data["trials"]) == len(b.trials)
+
+
+def _twins(seed: int) -> Instance:
+    """Vehicles 0 and 1 share a depot and a speed (twins); vehicle 2 differs."""
+    rng = np.random.default_rng(seed)
+    depot = rng.uniform(0, 3, 3)
+    return Instance(
+        [depot, depot, rng.uniform(0, 3, 3)],
+        rng.uniform(0, 3, (7, 3)),
+        speed=[1.0, 1.0, 1.5],
+        service_time=rng.uniform(0, 1, 7),
+    )
+
+
+def test_twins_share_one_pricer() -> None:
+    from tetherplan.exact.setpart.pricing import twin_of
+    from tetherplan.exact.setpart.search import ColumnSearch
+
+    inst = _twins(0)
+    assert twin_of(inst) == [0, 0, 2]
+    search = ColumnSearch(inst, 10, float("inf"), lambda *a: None)
+    assert search.pricers[0] is search.pricers[1] is not search.pricers[2]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_twins_priced_once_give_the_bound_of_separate_pricing(seed: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    import tetherplan.exact.setpart.search as search_module
+
+    inst = _twins(seed)
+    opt = solve_brute(inst).makespan
+    shared = setpart_bound(inst, time_limit=30.0, tol=1e-6)
+    monkeypatch.setattr(search_module, "twin_of", lambda instance: list(range(instance.m)))
+    separate = setpart_bound(inst, time_limit=30.0, tol=1e-6)
+    assert shared.status == separate.status == "converged" or shared.status == separate.status == "optimal"
+    assert shared.value == pytest.approx(separate.value, rel=1e-5)
+    assert shared.value <= opt * (1 + 1e-9) + 1e-9
+    assert shared.pricing_calls < separate.pricing_calls
+    if shared.certificate is not None:
+        assert verify_certificate(inst, shared.certificate)
+
+
+def test_a_label_cap_closing_the_interval_is_not_convergence(monkeypatch: pytest.MonkeyPatch) -> None:
+    import tetherplan.exact.setpart.search as search_module
+
+    inst = _mixed(12, 2, 5)
+    monkeypatch.setattr(search_module, "EXACT_LABEL_CAP", 30)  # every exact pricing call stops early
+    b = setpart_bound(inst, time_limit=60.0)
+    assert any(t.outcome == "unproven" for t in b.trials)
+    assert b.status == "label_cap"
+    feasible = [t.makespan for t in b.trials if t.outcome == "feasible"]
+    assert b.interval[1] == min([*feasible, b.upper_start])  # where the LP was feasible, not an unproven T
+    assert b.value <= solve_brute(inst).makespan * (1 + 1e-9) + 1e-9

@@ -23,7 +23,6 @@ from ..mdtsp.result import MdtspResult, relative_gap, route_makespan, validated_
 from ..mdtsp.routes import insertion_routes
 from ..setpart.pricing import DEFAULT_NG_SIZE
 from ..setpart.search import ColumnSearch, lp_search
-from ..setpart.start import seed_routes
 from .rounding import master_mip, remaining
 from .tree import decide
 
@@ -70,8 +69,7 @@ def solve_branch_price(
     routes = validated_routes(instance, incumbent) or [list(r) for r in insertion_routes(instance)]
     upper = route_makespan(instance, routes)
     search = ColumnSearch(instance, DEFAULT_NG_SIZE, deadline, log)
-    for k, route in seed_routes(routes, instance.m):
-        search.add(k, route)
+    search.seed(routes)
     lo = max(instance.round_trip_time(), lower or 0.0)
     lo, _, _, _, _ = lp_search(search, lo, upper, tol=LP_TOL, start=start)
     lp_bound = lo

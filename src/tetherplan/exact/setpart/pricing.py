@@ -29,6 +29,24 @@ DEFAULT_NG_SIZE = 10
 EXACT_LABEL_CAP = 20_000_000  # labels per exact call; beyond it the bound folds in the heap's bounds
 
 
+def twin_of(instance: Instance) -> list[int]:
+    """Per vehicle, the first vehicle with the same depot and speed (itself if none comes before).
+
+    Such twins have the same travel-time matrix (it is computed from the depot and the speed
+    alone) and the same service times, so the same pricing problem for the same prizes.
+    """
+    out: list[int] = []
+    for k in range(instance.m):
+        out.append(
+            next(
+                e
+                for e in range(k + 1)
+                if np.array_equal(instance.depots[e], instance.depots[k]) and instance.speed[e] == instance.speed[k]
+            )
+        )
+    return out
+
+
 def feasible_limit(t: float) -> float:
     """The duration limit used for ``T``: routes up to ``T (1 + 1e-9) + 1e-9`` count as feasible."""
     return t * (1.0 + 1e-9) + 1e-9

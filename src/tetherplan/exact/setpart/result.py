@@ -50,7 +50,8 @@ class SetPartBound:
         The bound: the largest ``T`` proven infeasible, or the starting lower bound if none was.
     status : str
         ``"optimal"`` (meets ``upper`` within ``tol``), ``"converged"`` (the search interval is
-        below ``tol``: the LP bound is reached), ``"time_limit"`` or ``"no_progress"``.
+        below ``tol``: the LP bound is reached), ``"time_limit"``, or ``"label_cap"`` (the search
+        stopped below ``interval[1]`` because the exact pricing hit its label cap there).
     interval : tuple of float
         The final search interval ``[lo, hi]``: ``lo == value``; at ``hi`` the covering LP was
         feasible (or ``hi`` is the known feasible makespan), so this method cannot prove more.

@@ -23,7 +23,7 @@ from ...errors import TetherplanError
 from ...instance import Instance
 from .certificate import Certificate, certificate_margin, required_margin
 from .master import Master, MasterSolution
-from .pricing import DEFAULT_NG_SIZE, EXACT_LABEL_CAP, Priced, VehiclePricer, feasible_limit
+from .pricing import DEFAULT_NG_SIZE, EXACT_LABEL_CAP, Priced, VehiclePricer, feasible_limit, twin_of
 from .result import SetPartBound, Trial
 from .start import heuristic_plan, round_trip, seed_routes
 
@@ -43,13 +43,18 @@ class ColumnSearch:
     ) -> None:
         self.instance = instance
         self.use_dssr = dssr
-        self.pricers = [VehiclePricer(instance, k, ng_size) for k in range(instance.m)]
+        # interchangeable vehicles (same depot and speed: the same travel times) share one pricer,
+        # so one call prices them all (and DSSR grows their ng-sets together)
+        self.twin = twin_of(instance)
+        shared = {k: VehiclePricer(instance, k, ng_size) for k in sorted(set(self.twin))}
+        self.pricers = [shared[self.twin[k]] for k in range(instance.m)]
         self.master = Master(instance.n, instance.m)
         self.deadline = deadline
         self.log = log
         self.iterations = 0
         self.last: MasterSolution | None = None  # the last master solution of the last trial
         self.label_rate: float | None = None  # labels per second of the exact pricing, slowest seen
+        self.cut_short = False  # an exact call stopped at a label cap lowered for the deadline
         for k in range(instance.m):
             for i in range(instance.n):
                 self.add(k, (i,))
@@ -59,6 +64,14 @@ class ColumnSearch:
         if duration is None:
             duration = self.pricers[k].duration(route)
         return self.master.add(k, route, duration)
+
+    def seed(self, routes: list[list[int]]) -> None:
+        """First columns from a plan's routes (:func:`.start.seed_routes`), each also given to the
+        route's vehicle's twins (a route of one is a route of the other, of the same duration)."""
+        for k, route in seed_routes(routes, self.instance.m):
+            for e in range(self.instance.m):
+                if self.twin[e] == self.twin[k]:
+                    self.add(e, route)
 
     def add_priced(self, k: int, res: Priced, mu_k: float, *, walks: bool = False) -> int:
         """Add the routes of ``res`` that improve on ``-mu_k``; return how many.
@@ -81,10 +94,12 @@ class ColumnSearch:
     def dssr(self, priced: Sequence[Priced]) -> int:
         """Grow the ng-neighbourhoods along the cycles of the priced walks; return the additions."""
         grown = 0
-        for pricer, res in zip(self.pricers, priced, strict=True):
+        for k, res in enumerate(priced):
+            if self.twin[k] != k:
+                continue  # a twin's result is its representative's
             for route in res.routes:
                 if len(set(route)) != len(route):
-                    grown += pricer.forbid_cycles(route)
+                    grown += self.pricers[k].forbid_cycles(route)
         return grown
 
     def exact_price(self, k: int, prize: NDArray[np.float64], t: float, theta: float) -> Priced:
@@ -94,10 +109,12 @@ class ColumnSearch:
         cap = EXACT_LABEL_CAP
         left = self.deadline - time.perf_counter()
         if self.label_rate is not None and np.isfinite(left):
-            cap = int(min(EXACT_LABEL_CAP, max(MIN_LABEL_CAP, self.label_rate * left / self.instance.m)))
+            calls = len(set(self.twin))
+            cap = int(min(EXACT_LABEL_CAP, max(MIN_LABEL_CAP, self.label_rate * left / calls)))
         t0 = time.perf_counter()
         res = self.pricers[k].price(np.maximum(prize, 0.0), t, theta, label_cap=cap)
         spent = time.perf_counter() - t0
+        self.cut_short |= cap < EXACT_LABEL_CAP and not res.complete
         if res.labels > 10_000 and spent > 0:
             rate = res.labels / spent
             self.label_rate = rate if self.label_rate is None else min(self.label_rate, rate)
@@ -105,7 +122,31 @@ class ColumnSearch:
 
     @property
     def pricing_calls(self) -> int:
-        return sum(p.calls for p in self.pricers)
+        return sum(p.calls for p in {id(p): p for p in self.pricers}.values())
+
+    def price_all(
+        self, prizes: Sequence[NDArray[np.float64]], thresholds: Sequence[float], call: Callable[..., Priced]
+    ) -> list[Priced]:
+        """``call(k, prize, theta)`` for every vehicle, once per group of twins with the same prizes.
+
+        A twin's pricing problem is its representative's (same travel times and prizes), so one
+        call at the group's least threshold answers for all: its routes are every route above
+        that threshold, and its ``ub`` (at least that threshold, bounding every route's prize) is
+        a valid bound for each member, no larger than the member's own call would have returned.
+        """
+        out: list[Priced | None] = [None] * len(prizes)
+        for k in range(len(prizes)):
+            if out[k] is not None:
+                continue
+            group = [
+                e
+                for e in range(k, len(prizes))
+                if self.twin[e] == self.twin[k] and out[e] is None and np.array_equal(prizes[e], prizes[k])
+            ]
+            res = call(k, prizes[k], min(thresholds[e] for e in group))
+            for e in group:
+                out[e] = res
+        return [res for res in out if res is not None]
 
     def trial(self, t: float, allow: NDArray[np.bool_] | None = None) -> tuple[Trial, Certificate | None]:
         """Column generation at ``T = t`` until a proof, LP feasibility, the label cap or the deadline.
@@ -133,17 +174,21 @@ class ColumnSearch:
             mu = np.minimum(sol.mu, 0.0)
             prizes = [pi if allow is None else np.where(allow[k], pi, 0.0) for k in range(m)]
             added = 0
-            for k, pricer in enumerate(self.pricers):
-                res = pricer.price(
-                    prizes[k], t, -mu[k] + 1e-7, loose=True, max_routes=HEURISTIC_ROUTES, label_cap=HEURISTIC_LABELS
-                )
+            heuristic = self.price_all(
+                prizes,
+                [-mu[k] + 1e-7 for k in range(m)],
+                lambda k, prize, theta: self.pricers[k].price(
+                    prize, t, theta, loose=True, max_routes=HEURISTIC_ROUTES, label_cap=HEURISTIC_LABELS
+                ),
+            )
+            for k, res in enumerate(heuristic):
                 added += self.add_priced(k, res, mu[k])
             if added:
                 continue
             if time.perf_counter() > self.deadline:
                 return Trial(t, "time_limit", phase1, count), None
             thresholds = [-mu[k] + phase1 / (2 * m) for k in range(m)]
-            priced = [self.exact_price(k, prizes[k], t, thresholds[k]) for k in range(m)]
+            priced = self.price_all(prizes, thresholds, lambda k, prize, theta: self.exact_price(k, prize, t, theta))
             ubs = [res.ub for res in priced]
             margin = certificate_margin(pi, ubs)
             if margin > required_margin(pi):
@@ -191,9 +236,17 @@ def lp_search(
 ) -> tuple[float, float, Certificate | None, str, list[Trial]]:
     """The search over ``T`` in ``[lo, hi]`` (``hi`` a feasible makespan): trials until the interval is
     below ``tol``, ``lo`` reaches ``hi`` or the deadline.  Returns ``lo`` (proven, or the start),
-    ``hi``, the last certificate, the status and the trials."""
+    the lowest ``T`` where the covering LP was found feasible (or the start's ``hi``), the last
+    certificate, the status and the trials.
+
+    An ``unproven`` trial (a label cap stopped the exact pricing) also ends the search above it,
+    but it says nothing about the LP: when such a trial closes the interval, the status is
+    ``"time_limit"`` if the cap had been lowered for the deadline, else ``"label_cap"``, never
+    ``"converged"``.
+    """
     instance, log, deadline = search.instance, search.log, search.deadline
     upper_start = hi
+    feasible_at = hi  # the lowest T with the covering LP feasible (or the known plan's makespan)
     trials: list[Trial] = []
     cert: Certificate | None = None
     points: list[tuple[float, float]] = []
@@ -204,7 +257,7 @@ def lp_search(
             status = "optimal"
             break
         if hi - lo <= tol * hi:
-            status = "converged"
+            status = "converged" if hi >= feasible_at else "time_limit" if search.cut_short else "label_cap"
             break
         if time.perf_counter() > deadline:
             break
@@ -231,7 +284,9 @@ def lp_search(
             points.append((t, trial.phase1))
         else:
             hi = t
-    return lo, hi, cert, status, trials
+            if trial.outcome == "feasible":
+                feasible_at = t
+    return lo, feasible_at, cert, status, trials
 
 
 def setpart_bound(
@@ -295,8 +350,7 @@ def setpart_bound(
         raise TetherplanError(f"setpart_bound: upper {hi} is below the lower bound {lo} (or not finite)")
     lower_start, upper_start = lo, hi
     search = ColumnSearch(instance, ng_size, deadline, log, dssr)
-    for k, route in seed_routes([list(r) for r in routes or []], instance.m):
-        search.add(k, route)
+    search.seed([list(r) for r in routes or []])
     lo, hi, cert, status, trials = lp_search(search, lo, hi, tol=tol, start=start)
     return SetPartBound(
         value=lo,
