@@ -18,6 +18,7 @@ from __future__ import annotations
 import logging
 import os
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import highspy
@@ -68,16 +69,33 @@ class Master:
     ----------
     n, m : int
         Numbers of targets and vehicles.
+    twins : sequence of int, optional
+        ``twins[k]``: the first vehicle interchangeable with ``k`` (:func:`.pricing.twin_of`).  Given,
+        the twins are pooled: a route enters once, under its group's first vehicle, whose row
+        ``sum x_r <= size of the group`` stands for the group's rows.  That LP has the per-vehicle
+        one's phase-1 optimum: capping every ``x_r`` at 1 changes no target's coverage below 1
+        (a target of ``r`` stays covered by ``r`` alone), and a pooled solution with ``x_r <= 1``
+        splits onto the members by filling them in turn, none above 1.  (The cap is not imposed as
+        a column bound: a column at a bound would look improving to the pricing, whose thresholds
+        use the row duals only.)  A group's columns are stored once instead of once per member.  A
+        pooled master takes no assignment rules (:meth:`restrict` with ``allow``).
     """
 
-    def __init__(self, n: int, m: int) -> None:
+    def __init__(self, n: int, m: int, twins: Sequence[int] | None = None) -> None:
         self.n, self.m = n, m
         self.h = _quiet_highs()
+        # column generation only adds columns, which keeps the last basis primal feasible, so the
+        # primal simplex resumes from it; HiGHS's default (dual) was 2-4 times slower on the
+        # TSPLIB cases (models/set_partitioning.md, "Twins")
+        self.h.setOptionValue("simplex_strategy", 4)
         inf = highspy.kHighsInf
+        self.twins = list(twins) if twins is not None else list(range(m))
+        self.pooled = twins is not None
         for _ in range(n):
             self.h.addRow(1.0, inf, 0, np.zeros(0, dtype=np.int32), np.zeros(0))
-        for _ in range(m):
-            self.h.addRow(-inf, 1.0, 0, np.zeros(0, dtype=np.int32), np.zeros(0))
+        for k in range(m):  # a pooled group's row holds the group; its other members' rows stay empty
+            size = float(self.twins.count(k)) if self.pooled else 1.0
+            self.h.addRow(-inf, size, 0, np.zeros(0, dtype=np.int32), np.zeros(0))
         for i in range(n):
             self.h.addCol(1.0, 0.0, inf, 1, np.array([i], dtype=np.int32), np.array([1.0]))
         self.vehicle: list[int] = []
@@ -98,7 +116,9 @@ class Master:
 
         A target covers its row once however often ``route`` visits it (``a_ir`` capped at 1),
         or once per visit with ``per_visit`` (an ng-route column of the ng-relaxed master).
+        In a pooled master the route is one of ``k``'s group.
         """
+        k = self.twins[k]
         key = (k, route)
         if not route or key in self._index:
             return False
@@ -119,6 +139,8 @@ class Master:
     def restrict(self, limit: float, allow: NDArray[np.bool_] | None = None) -> None:
         """Allow exactly the columns of duration ``<= limit`` (and, with ``allow``, whose targets
         vehicle ``k`` may serve: ``allow[k, i]``; a branch-and-price node's assignment rules)."""
+        if allow is not None and self.pooled:
+            raise TetherplanError("set-partitioning master: a pooled master takes no assignment rules")
         self.limit = limit
         self.allow = allow
         want = np.asarray(self.durations) <= limit
@@ -148,4 +170,5 @@ class Master:
             (self.vehicle[c], self.routes[c], float(values[c])) for c in np.flatnonzero(values > 1e-9).tolist()
         )
         objective = float(self.h.getInfo().objective_function_value)
-        return MasterSolution(objective, duals[: self.n].copy(), duals[self.n :].copy(), support)
+        mu = duals[self.n :][self.twins]  # a pooled group's members share its row's dual
+        return MasterSolution(objective, duals[: self.n].copy(), mu, support)

@@ -39,7 +39,13 @@ class ColumnSearch:
     """State shared by the trials: pricers, master, counters, deadline."""
 
     def __init__(
-        self, instance: Instance, ng_size: int, deadline: float, log: Callable[..., None], dssr: bool = False
+        self,
+        instance: Instance,
+        ng_size: int,
+        deadline: float,
+        log: Callable[..., None],
+        dssr: bool = False,
+        pooled: bool = False,
     ) -> None:
         self.instance = instance
         self.use_dssr = dssr
@@ -48,7 +54,9 @@ class ColumnSearch:
         self.twin = twin_of(instance)
         shared = {k: VehiclePricer(instance, k, ng_size) for k in sorted(set(self.twin))}
         self.pricers = [shared[self.twin[k]] for k in range(instance.m)]
-        self.master = Master(instance.n, instance.m)
+        # pooled: twins share their columns and one vehicle row (no assignment rules then, so not
+        # for branch-and-price, whose nodes treat twins apart)
+        self.master = Master(instance.n, instance.m, self.twin if pooled else None)
         self.deadline = deadline
         self.log = log
         self.iterations = 0
@@ -349,7 +357,7 @@ def setpart_bound(
     if not np.isfinite(hi) or hi < lo - 1e-9 * max(1.0, abs(lo)):
         raise TetherplanError(f"setpart_bound: upper {hi} is below the lower bound {lo} (or not finite)")
     lower_start, upper_start = lo, hi
-    search = ColumnSearch(instance, ng_size, deadline, log, dssr)
+    search = ColumnSearch(instance, ng_size, deadline, log, dssr, pooled=True)
     search.seed([list(r) for r in routes or []])
     lo, hi, cert, status, trials = lp_search(search, lo, hi, tol=tol, start=start)
     return SetPartBound(
