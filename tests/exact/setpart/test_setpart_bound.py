@@ -115,15 +115,19 @@ def test_twins_share_one_pricer() -> None:
     assert search.pricers[0] is search.pricers[1] is not search.pricers[2]
 
 
+@pytest.mark.parametrize("dssr", [False, True])
 @pytest.mark.parametrize("seed", range(4))
-def test_twins_priced_once_give_the_bound_of_separate_pricing(seed: int, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_twins_priced_once_give_the_bound_of_separate_pricing(
+    seed: int, dssr: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
     import tetherplan.exact.setpart.search as search_module
 
     inst = _twins(seed)
     opt = solve_brute(inst).makespan
-    shared = setpart_bound(inst, time_limit=30.0, tol=1e-6)
+    shared = setpart_bound(inst, time_limit=30.0, tol=1e-6, dssr=dssr)
     monkeypatch.setattr(search_module, "twin_of", lambda instance: list(range(instance.m)))
-    separate = setpart_bound(inst, time_limit=30.0, tol=1e-6)
+    separate = setpart_bound(inst, time_limit=30.0, tol=1e-6, dssr=dssr)
+    assert shared.columns < separate.columns  # pooled: a twin's route is one column, not two
     assert shared.status == separate.status == "converged" or shared.status == separate.status == "optimal"
     assert shared.value == pytest.approx(separate.value, rel=1e-5)
     assert shared.value <= opt * (1 + 1e-9) + 1e-9

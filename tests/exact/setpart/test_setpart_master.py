@@ -17,8 +17,8 @@ def _routes(rng: np.random.Generator, n: int, count: int) -> list[tuple[int, ...
 @pytest.mark.parametrize("seed", range(10))
 def test_pooled_twins_have_the_per_vehicle_phase1_optimum(seed: int) -> None:
     rng = np.random.default_rng(seed)
-    n, twins = 9, [0, 0, 0, 3]  # vehicles 0-2 are twins, 3 is alone
-    routes = {k: _routes(rng, n, 3) for k in (0, 3)}
+    n, twins = 12, [0, 0, 0, 3]  # vehicles 0-2 are twins, 3 is alone
+    routes = {0: _routes(rng, n, 8), 3: _routes(rng, n, 2)}  # more routes than twins: the group row binds
     plain, pooled = Master(n, 4), Master(n, 4, twins)
     for k in range(4):
         for route in routes[twins[k]]:
@@ -29,6 +29,24 @@ def test_pooled_twins_have_the_per_vehicle_phase1_optimum(seed: int) -> None:
     a, b = plain.solve(), pooled.solve()
     assert b.objective == pytest.approx(a.objective, abs=1e-9)
     assert b.mu[0] == b.mu[1] == b.mu[2]  # the members share the group row's dual
+    # LP duality with the members' duals: sum pi + sum_k mu_k is the phase-1 optimum (what the
+    # search's pricing thresholds rely on)
+    for sol in (a, b):
+        assert sol.pi.sum() + sol.mu.sum() == pytest.approx(sol.objective, abs=1e-9)
+
+
+def test_the_group_row_binds_in_these_cases() -> None:
+    # the test above is only worth something if pooling matters: here a group row is tight
+    tight = 0
+    for seed in range(10):
+        rng = np.random.default_rng(seed)
+        routes = {0: _routes(rng, 12, 8), 3: _routes(rng, 12, 2)}
+        pooled = Master(12, 4, [0, 0, 0, 3])
+        for k in (0, 3):
+            for route in routes[k]:
+                pooled.add(k, route, 1.0)
+        tight += int(pooled.solve().mu[0] < -1e-9)
+    assert tight >= 5
 
 
 def test_a_pooled_master_takes_no_assignment_rules() -> None:

@@ -8,9 +8,11 @@ For a trial makespan ``T``::
          x, s >= 0
 
 over the columns of duration ``<= T`` (the others get upper bound 0, so columns found at a
-larger ``T`` come back when ``T`` grows again).  Its optimum is 0 exactly when the restricted
-covering LP is feasible.  Its duals only steer the search: the infeasibility proof recomputes
-everything from ``pi`` alone (:mod:`.certificate`).
+larger ``T`` come back when ``T`` grows again).  A pooled master (``twins``) has one row per group
+of interchangeable vehicles instead, ``sum_{r of the group} x_r <= size of the group``, under the
+group's first vehicle; its ``support`` names that vehicle, with values up to the group's size.
+The optimum is 0 exactly when the restricted covering LP is feasible.  Its duals only steer the
+search: the infeasibility proof recomputes everything from ``pi`` alone (:mod:`.certificate`).
 """
 
 from __future__ import annotations
@@ -84,9 +86,10 @@ class Master:
     def __init__(self, n: int, m: int, twins: Sequence[int] | None = None) -> None:
         self.n, self.m = n, m
         self.h = _quiet_highs()
-        # column generation only adds columns, which keeps the last basis primal feasible, so the
-        # primal simplex resumes from it; HiGHS's default (dual) was 2-4 times slower on the
-        # TSPLIB cases (models/set_partitioning.md, "Twins")
+        # most re-solves follow added columns, which keep the last basis primal feasible, so the
+        # primal simplex resumes from it (a lower T or a node's rules bound basic columns to 0,
+        # and HiGHS then repairs the basis first); the default (dual) took 2-4 times as long in
+        # the master on TSPLIB m = 3, 5 (models/set_partitioning.md, "Twins")
         self.h.setOptionValue("simplex_strategy", 4)
         inf = highspy.kHighsInf
         self.twins = list(twins) if twins is not None else list(range(m))

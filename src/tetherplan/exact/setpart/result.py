@@ -18,7 +18,9 @@ class Trial:
         The trial ``T``.
     outcome : str
         ``"infeasible"`` (proven), ``"feasible"`` (the covering LP is feasible: nothing to prove),
-        ``"unproven"`` (the exact pricing hit its label cap) or ``"time_limit"``.
+        ``"unproven"`` (the exact pricing hit its label cap), ``"stalled"`` (no proof and no new
+        column although every exact call was complete: the master is infeasible by less than the
+        certificate's rounding margin) or ``"time_limit"``.
     phase1 : float
         Last phase-1 objective of the restricted master (uncovered targets, fractional).
     iterations : int
@@ -50,8 +52,10 @@ class SetPartBound:
         The bound: the largest ``T`` proven infeasible, or the starting lower bound if none was.
     status : str
         ``"optimal"`` (meets ``upper`` within ``tol``), ``"converged"`` (the search interval is
-        below ``tol``: the LP bound is reached), ``"time_limit"``, or ``"label_cap"`` (the search
-        stopped below ``interval[1]`` because the exact pricing hit its label cap there).
+        below ``tol``: the LP bound is reached), ``"time_limit"`` (the deadline, or the interval
+        closed on a trial whose pricing hit a label cap lowered to keep the deadline), or
+        ``"label_cap"`` (the interval closed below ``interval[1]`` on a trial whose exact pricing
+        hit its full label cap).
     interval : tuple of float
         The final search interval ``[lo, hi]``: ``lo == value``; at ``hi`` the covering LP was
         feasible (or ``hi`` is the known feasible makespan), so this method cannot prove more.

@@ -63,6 +63,7 @@ class ColumnSearch:
         self.last: MasterSolution | None = None  # the last master solution of the last trial
         self.label_rate: float | None = None  # labels per second of the exact pricing, slowest seen
         self.cut_short = False  # an exact call stopped at a label cap lowered for the deadline
+        self.round_calls = instance.m  # pricing calls of the current round (one per group of twins)
         for k in range(instance.m):
             for i in range(instance.n):
                 self.add(k, (i,))
@@ -102,9 +103,11 @@ class ColumnSearch:
     def dssr(self, priced: Sequence[Priced]) -> int:
         """Grow the ng-neighbourhoods along the cycles of the priced walks; return the additions."""
         grown = 0
+        seen: set[int] = set()
         for k, res in enumerate(priced):
-            if self.twin[k] != k:
-                continue  # a twin's result is its representative's
+            if id(res) in seen:
+                continue  # a twin priced with the same call
+            seen.add(id(res))
             for route in res.routes:
                 if len(set(route)) != len(route):
                     grown += self.pricers[k].forbid_cycles(route)
@@ -117,8 +120,7 @@ class ColumnSearch:
         cap = EXACT_LABEL_CAP
         left = self.deadline - time.perf_counter()
         if self.label_rate is not None and np.isfinite(left):
-            calls = len(set(self.twin))
-            cap = int(min(EXACT_LABEL_CAP, max(MIN_LABEL_CAP, self.label_rate * left / calls)))
+            cap = int(min(EXACT_LABEL_CAP, max(MIN_LABEL_CAP, self.label_rate * left / self.round_calls)))
         t0 = time.perf_counter()
         res = self.pricers[k].price(np.maximum(prize, 0.0), t, theta, label_cap=cap)
         spent = time.perf_counter() - t0
@@ -138,23 +140,26 @@ class ColumnSearch:
         """``call(k, prize, theta)`` for every vehicle, once per group of twins with the same prizes.
 
         A twin's pricing problem is its representative's (same travel times and prizes), so one
-        call at the group's least threshold answers for all: its routes are every route above
-        that threshold, and its ``ub`` (at least that threshold, bounding every route's prize) is
-        a valid bound for each member, no larger than the member's own call would have returned.
+        call at the group's least threshold answers for all: its routes are the best routes above
+        that threshold (up to the call's ``max_routes``), each member keeps those above its own
+        (:meth:`add_priced`), and its ``ub`` (at least that threshold, bounding every route's
+        prize) is a valid bound for each member.
         """
-        out: list[Priced | None] = [None] * len(prizes)
+        groups: list[list[int]] = []
         for k in range(len(prizes)):
-            if out[k] is not None:
-                continue
-            group = [
-                e
-                for e in range(k, len(prizes))
-                if self.twin[e] == self.twin[k] and out[e] is None and np.array_equal(prizes[e], prizes[k])
-            ]
-            res = call(k, prizes[k], min(thresholds[e] for e in group))
-            for e in group:
-                out[e] = res
-        return [res for res in out if res is not None]
+            for group in groups:
+                e = group[0]
+                if self.twin[e] == self.twin[k] and np.array_equal(prizes[e], prizes[k]):
+                    group.append(k)
+                    break
+            else:
+                groups.append([k])
+        self.round_calls = len(groups)  # the exact calls' label caps share the time left
+        out: dict[int, Priced] = {}
+        for group in groups:
+            res = call(group[0], prizes[group[0]], min(thresholds[e] for e in group))
+            out.update((e, res) for e in group)
+        return [out[k] for k in range(len(prizes))]
 
     def trial(self, t: float, allow: NDArray[np.bool_] | None = None) -> tuple[Trial, Certificate | None]:
         """Column generation at ``T = t`` until a proof, LP feasibility, the label cap or the deadline.
@@ -212,7 +217,10 @@ class ColumnSearch:
             for k, res in enumerate(priced):
                 added += self.add_priced(k, res, mu[k], walks=True)
             if not added:
-                return Trial(t, "unproven", phase1, count), None
+                # no proof, no column: a label cap stopped the pricing, or (every call complete)
+                # the master is infeasible by less than the certificate's rounding margin
+                capped = not all(res.complete for res in priced)
+                return Trial(t, "unproven" if capped else "stalled", phase1, count), None
 
 
 def _next_trial(lo: float, hi: float, points: Sequence[tuple[float, float]], n: int, bisect: bool) -> float:
@@ -249,8 +257,9 @@ def lp_search(
 
     An ``unproven`` trial (a label cap stopped the exact pricing) also ends the search above it,
     but it says nothing about the LP: when such a trial closes the interval, the status is
-    ``"time_limit"`` if the cap had been lowered for the deadline, else ``"label_cap"``, never
-    ``"converged"``.
+    ``"time_limit"`` if some exact call's cap had been lowered to keep the deadline, else
+    ``"label_cap"``, never ``"converged"``.  A ``stalled`` trial (complete pricing, infeasible by
+    less than the proof margin) counts as LP-feasible.
     """
     instance, log, deadline = search.instance, search.log, search.deadline
     upper_start = hi
@@ -292,7 +301,7 @@ def lp_search(
             points.append((t, trial.phase1))
         else:
             hi = t
-            if trial.outcome == "feasible":
+            if trial.outcome in ("feasible", "stalled"):
                 feasible_at = t
     return lo, feasible_at, cert, status, trials
 
