@@ -24,7 +24,7 @@ except ImportError:  # pragma: no cover - depends on the tree
     from tetherplan.exact.brute import solve_brute  # type: ignore[no-redef]
     from tetherplan.exact.cpsat import solve_cpsat  # type: ignore[no-redef]
 
-__all__ = ["cpsat", "csv_rows", "done_rows", "mixed_instance", "resumable_rows", "solve_brute"]
+__all__ = ["cpsat", "csv_rows", "done_rows", "mixed_instance", "resumable_rows", "solve_brute", "twin_instance"]
 
 
 def cpsat(instance: Instance, seconds: float) -> Any:
@@ -125,4 +125,19 @@ def mixed_instance(n: int, m: int, seed: int) -> Instance:
         speed=rng.uniform(0.5, 1.5, m),
         service_time=rng.uniform(0.0, 0.5, n),
         name=f"mixed-n{n}-m{m}-s{seed}",
+    )
+
+
+def twin_instance(n: int, m: int, seed: int) -> Instance:
+    """:func:`mixed_instance` with the vehicles in pairs of twins: vehicles ``2i`` and ``2i + 1`` share a
+    depot and a speed (an odd ``m`` leaves the last one alone), so the twins' shared pricing and
+    pooled master are exercised."""
+    base = mixed_instance(n, m, seed)
+    pair = np.arange(m) // 2 * 2  # each vehicle's pair leader
+    return Instance(
+        depots=base.depots[pair],
+        targets=base.targets,
+        speed=base.speed[pair],
+        service_time=base.service_time,
+        name=f"twins-n{n}-m{m}-s{seed}",
     )

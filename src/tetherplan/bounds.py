@@ -93,10 +93,16 @@ def flow_lower_bound(instance: Instance, *, time_limit: float | None = 60.0) -> 
 
 
 def setpart_lower_bound(
-    instance: Instance, *, lower: float | None = None, time_limit: float | None = 60.0, progress: bool = False
+    instance: Instance,
+    *,
+    lower: float | None = None,
+    time_limit: float | None = 60.0,
+    progress: bool = False,
+    recheck_walks: bool = False,
 ) -> dict[str, Any]:
     """The set-partitioning bound, started from ``lower`` and from the ``relaxed`` plan (its
-    makespan the top of the search, its routes the first columns); ``value`` is always proven."""
+    makespan the top of the search, its routes the first columns); ``value`` is always proven.
+    ``recheck_walks``: see :func:`tetherplan.exact.setpart.setpart_bound`."""
     from .exact.setpart import setpart_bound
     from .heuristic.relaxed import relaxed_routes
 
@@ -105,7 +111,15 @@ def setpart_lower_bound(
     routes, _ = relaxed_routes(instance, improve=improve or None)
     upper = max(instance.tour_time(k, r) for k, r in enumerate(routes))
     remaining = None if time_limit is None else max(0.0, time_limit - (time.perf_counter() - start))
-    res = setpart_bound(instance, lower=lower, upper=upper, routes=routes, time_limit=remaining, progress=progress)
+    res = setpart_bound(
+        instance,
+        lower=lower,
+        upper=upper,
+        routes=routes,
+        time_limit=remaining,
+        progress=progress,
+        recheck_walks=recheck_walks,
+    )
     return {**res.to_dict(), "incumbent": upper}
 
 
@@ -121,6 +135,7 @@ def lower_bounds(
     solver: str = "highs",
     mdtsp_solver: str = "bp",
     progress: bool = False,
+    recheck_walks: bool = False,
 ) -> dict[str, Any]:
     """Compute the valid lower bounds asked for, plus ``best``.
 
@@ -141,6 +156,8 @@ def lower_bounds(
         the best of the other bounds.
     progress : bool
         Log the set-partitioning search's trials at INFO level (``tetherplan -v bound``).
+    recheck_walks : bool
+        The set-partitioning search's option of that name (:func:`tetherplan.exact.setpart.setpart_bound`).
 
     Returns
     -------
@@ -159,7 +176,9 @@ def lower_bounds(
         found["flow"] = flow_lower_bound(instance, time_limit=time_limit)
     if setpart:
         cheap = _best(found, ("lp", "dual", "flow"))
-        found["setpart"] = setpart_lower_bound(instance, lower=cheap, time_limit=time_limit, progress=progress)
+        found["setpart"] = setpart_lower_bound(
+            instance, lower=cheap, time_limit=time_limit, progress=progress, recheck_walks=recheck_walks
+        )
     if mdtsp:
         start = _best(found, BOUNDS)
         found["mdtsp"] = mdtsp_lower_bound(instance, solver=mdtsp_solver, time_limit=time_limit, lower=start)

@@ -147,3 +147,26 @@ def test_a_label_cap_closing_the_interval_is_not_convergence(monkeypatch: pytest
     feasible = [t.makespan for t in b.trials if t.outcome == "feasible"]
     assert b.interval[1] == min([*feasible, b.upper_start])  # where the LP was feasible, not an unproven T
     assert b.value <= solve_brute(inst).makespan * (1 + 1e-9) + 1e-9
+
+
+def test_rechecking_walks_keeps_the_bound_valid(monkeypatch: pytest.MonkeyPatch) -> None:
+    from tetherplan.exact.setpart.master import Master
+
+    drops: list[int] = []
+    real = Master.drop_walks
+
+    def counted(self: Master) -> int:
+        drops.append(real(self))
+        return drops[-1]
+
+    monkeypatch.setattr(Master, "drop_walks", counted)
+    for seed in range(6):
+        rng = np.random.default_rng(300 + seed)
+        inst = _mixed(int(rng.integers(7, 11)), 2, seed)  # long routes: walks reach the support
+        opt = solve_brute(inst).makespan
+        b = setpart_bound(inst, time_limit=30.0, recheck_walks=True)
+        assert b.value <= opt * (1 + 1e-9) + 1e-9
+        if b.certificate is not None:
+            assert b.certificate.makespan == b.value
+            assert verify_certificate(inst, b.certificate)
+    assert sum(drops) > 0  # the recheck ran: walks were dropped in some case

@@ -53,3 +53,35 @@ def test_a_pooled_master_takes_no_assignment_rules() -> None:
     master = Master(3, 2, [0, 0])
     with pytest.raises(TetherplanError):
         master.restrict(10.0, np.ones((2, 3), dtype=bool))
+
+
+def test_dropped_walks_stay_out_until_priced_again() -> None:
+    # three targets, two vehicles: the walk (0, 1, 0) covers targets 0 and 1 (a_ir capped at 1)
+    master = Master(3, 2)
+    assert master.add(0, (0, 1, 0), 2.0)
+    assert master.add(1, (2,), 1.0)
+    assert not master.add(1, (2,), 1.0)  # a column enters once
+    master.restrict(5.0)
+    assert master.solve().objective == pytest.approx(0.0, abs=1e-9)  # the walk's one route covers 0, 1
+    assert master.drop_walks() == 1
+    assert master.active == [False, True]
+    assert master.solve().objective == pytest.approx(2.0, abs=1e-9)  # 0 and 1 now uncovered
+    assert not master.add(0, (0, 1, 0), 9.0)  # priced again but too long for this trial
+    assert master.add(0, (0, 1, 0), 2.0)  # priced again at this trial: back
+    assert master.active == [True, True]
+    assert master.solve().objective == pytest.approx(0.0, abs=1e-9)
+    master.drop_walks()
+    master.restrict(5.0)  # a new trial counts every column that fits
+    assert master.active == [True, True]
+    assert master.solve().objective == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_dropped_walk_banned_by_the_rules_stays_out() -> None:
+    master = Master(3, 2)
+    master.add(0, (0, 1, 0), 2.0)
+    allow = np.ones((2, 3), dtype=bool)
+    master.restrict(5.0, allow)
+    master.drop_walks()
+    allow[0, 1] = False
+    master.allow = allow  # as a node's rules would have it
+    assert not master.add(0, (0, 1, 0), 2.0)

@@ -105,7 +105,8 @@ class Master:
         self.routes: list[tuple[int, ...]] = []
         self.durations: list[float] = []
         self.active: list[bool] = []
-        self._index: set[tuple[int, tuple[int, ...]]] = set()
+        self._index: dict[tuple[int, tuple[int, ...]], int] = {}  # (vehicle, route) -> column
+        self._dropped: set[int] = set()  # walks switched off by drop_walks() until re-priced
         self._flat_col: list[int] = []  # (column, target) incidence, flattened, for restrict()
         self._flat_target: list[int] = []
         self.limit = inf
@@ -119,13 +120,25 @@ class Master:
 
         A target covers its row once however often ``route`` visits it (``a_ir`` capped at 1),
         or once per visit with ``per_visit`` (an ng-route column of the ng-relaxed master).
-        In a pooled master the route is one of ``k``'s group.
+        In a pooled master the route is one of ``k``'s group.  A walk dropped by :meth:`drop_walks`
+        and priced again comes back (True).
         """
         k = self.twins[k]
         key = (k, route)
-        if not route or key in self._index:
+        if not route:
             return False
-        self._index.add(key)
+        if key in self._index:
+            c = self._index[key]
+            if c not in self._dropped or duration > self.limit:
+                return False
+            if self.allow is not None and not self.allow[k, list(route)].all():
+                return False  # a node's rules still ban it
+            self._dropped.discard(c)
+            col = np.array([c + self.n], dtype=np.int32)
+            self.h.changeColsBounds(1, col, np.zeros(1), np.array([highspy.kHighsInf]))
+            self.active[c] = True
+            return True
+        self._index[key] = len(self.routes)
         targets, visits = np.unique(np.asarray(route, dtype=np.int32), return_counts=True)
         rows = np.append(targets, np.int32(self.n + k)).astype(np.int32)
         values = np.append((visits if per_visit else np.minimum(visits, 1)).astype(float), 1.0)
@@ -146,6 +159,7 @@ class Master:
             raise TetherplanError("set-partitioning master: a pooled master takes no assignment rules")
         self.limit = limit
         self.allow = allow
+        self._dropped.clear()  # a new trial: dropped walks count again where they fit
         want = np.asarray(self.durations) <= limit
         if allow is not None and self.routes:
             cols = np.asarray(self._flat_col, dtype=np.int64)
@@ -159,6 +173,22 @@ class Master:
             self.h.changeColsBounds(len(idx), idx, np.zeros(len(idx)), upper)
             for c in change:
                 self.active[int(c)] = bool(want[c])
+
+    def drop_walks(self) -> int:
+        """Switch off every active column that revisits a target (an ng-walk) until it is priced again
+        (:meth:`add`) or the next :meth:`restrict`; returns how many.
+
+        Walks found at other trials can make the relaxed master feasible at ``T`` although the
+        pricing (whose completion bounds hold for elementary routes) could still prove ``T``
+        infeasible; re-solving without them lets column generation at ``T`` decide."""
+        cols = [c for c, route in enumerate(self.routes) if self.active[c] and len(set(route)) != len(route)]
+        if cols:
+            idx = (np.asarray(cols) + self.n).astype(np.int32)
+            self.h.changeColsBounds(len(idx), idx, np.zeros(len(idx)), np.zeros(len(idx)))
+            for c in cols:
+                self.active[c] = False
+            self._dropped.update(cols)
+        return len(cols)
 
     def solve(self) -> MasterSolution:
         """Solve the restricted master and return its objective, duals and support."""

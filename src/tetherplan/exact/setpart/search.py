@@ -46,9 +46,11 @@ class ColumnSearch:
         log: Callable[..., None],
         dssr: bool = False,
         pooled: bool = False,
+        recheck_walks: bool = False,
     ) -> None:
         self.instance = instance
         self.use_dssr = dssr
+        self.recheck_walks = recheck_walks
         # interchangeable vehicles (same depot and speed: the same travel times) share one pricer,
         # so one call prices them all (and DSSR grows their ng-sets together)
         self.twin = twin_of(instance)
@@ -173,6 +175,7 @@ class ColumnSearch:
         self.master.restrict(feasible_limit(t), allow)
         phase1 = float("nan")
         count = 0
+        rechecked = False
         while True:
             if time.perf_counter() > self.deadline:
                 return Trial(t, "time_limit", phase1, count), None
@@ -182,6 +185,13 @@ class ColumnSearch:
             self.iterations += 1
             phase1 = sol.objective
             if phase1 <= FEASIBLE_EPS:
+                # feasible with walks in the support: once per trial, drop the walks and let the
+                # pricing at this T bring back those it still finds (Master.drop_walks)
+                walks = any(len(set(route)) != len(route) for _, route, _ in sol.support)
+                if self.recheck_walks and walks and not rechecked:
+                    rechecked = True
+                    self.master.drop_walks()
+                    continue
                 return Trial(t, "feasible", phase1, count), None
             pi = np.clip(sol.pi, 0.0, 1.0)
             mu = np.minimum(sol.mu, 0.0)
@@ -318,6 +328,7 @@ def setpart_bound(
     dssr: bool = False,
     seed: int = 0,
     progress: bool = False,
+    recheck_walks: bool = False,
 ) -> SetPartBound:
     """Lower bound on the optimal makespan (tethers ignored) by column generation over ``T``.
 
@@ -347,6 +358,11 @@ def setpart_bound(
         Unused (the method is deterministic); kept for a uniform solver signature.
     progress : bool
         Log every trial at INFO level (otherwise DEBUG).
+    recheck_walks : bool
+        When a trial's master becomes feasible with ng-walks in its support, drop the walks once
+        and continue column generation at that ``T`` (walks return only when priced again there).
+        Walks found at other trials can make the master feasible where the pricing could still
+        prove ``T``; off by default (not yet measured on the paper suites).
 
     Returns
     -------
@@ -366,7 +382,7 @@ def setpart_bound(
     if not np.isfinite(hi) or hi < lo - 1e-9 * max(1.0, abs(lo)):
         raise TetherplanError(f"setpart_bound: upper {hi} is below the lower bound {lo} (or not finite)")
     lower_start, upper_start = lo, hi
-    search = ColumnSearch(instance, ng_size, deadline, log, dssr, pooled=True)
+    search = ColumnSearch(instance, ng_size, deadline, log, dssr, pooled=True, recheck_walks=recheck_walks)
     search.seed([list(r) for r in routes or []])
     lo, hi, cert, status, trials = lp_search(search, lo, hi, tol=tol, start=start)
     return SetPartBound(
