@@ -64,13 +64,18 @@ def header(seeds: str) -> str:
 
 @contextmanager
 def csv_rows(path: str | Path, fields: Sequence[str], seeds: str) -> Iterator[Callable[[dict[str, Any]], None]]:
-    """Yield a function writing one row (flushed) to ``path`` after the provenance and header lines."""
+    """Yield a function writing one row (flushed) after the provenance and header lines.
+
+    The rows go to ``path`` + ``.part`` (watch it for progress), renamed onto ``path`` when the run
+    ends: an interrupted run leaves the previous file as it was."""
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    with out.open("w", newline="") as fh:
+    part = out.with_name(out.name + ".part")
+    with part.open("w", newline="") as fh:
         fh.write(header(seeds))
         writer = csv.DictWriter(fh, fieldnames=list(fields))
         writer.writeheader()
+        fh.flush()
 
         def write(row: dict[str, Any]) -> None:
             writer.writerow(row)
@@ -78,6 +83,7 @@ def csv_rows(path: str | Path, fields: Sequence[str], seeds: str) -> Iterator[Ca
 
         yield write
         fh.write(f"# loadavg at end: {_loadavg()}\n")
+    os.replace(part, out)
 
 
 def done_rows(path: str | Path) -> list[dict[str, str]]:

@@ -48,20 +48,13 @@ def main() -> None:
     ap.add_argument("--time-limit", type=float, default=600.0)
     ap.add_argument("--dssr", action="store_true", help="the elementary master with growing ng-sets")
     ap.add_argument("--recheck-walks", action="store_true", help="drop the support's walks once (recheck_walks)")
+    ap.add_argument("--cuts", action="store_true", help="subset-row cuts where the master turns feasible")
     ap.add_argument("--certificate", type=Path, help="write the proof here when T is proven infeasible")
     ap.add_argument("--verify", type=Path, help="only re-check a certificate written by --certificate")
     args = ap.parse_args()
     inst = read_tsplib(ROOT / "instances" / "tsplib" / f"{args.tsplib}.tsp", args.vehicles)
     if args.verify is not None:
-        data = json.loads(args.verify.read_text())
-        sets = data.get("ng_sets")
-        cert = Certificate(
-            float(data["makespan"]),
-            tuple(map(float, data["pi"])),
-            tuple(map(float, data["ub"])),
-            float(data["margin"]),
-            None if sets is None else tuple(tuple(tuple(map(int, s)) for s in vehicle) for vehicle in sets),
-        )
+        cert = Certificate.from_dict(json.loads(args.verify.read_text()))
         print(f"certificate for T = {cert.makespan}: {'valid' if verify_certificate(inst, cert) else 'NOT valid'}")
         return
     if args.makespan is None:
@@ -75,6 +68,7 @@ def main() -> None:
         args.dssr,
         pooled=True,
         recheck_walks=args.recheck_walks,
+        cuts=args.cuts,
     )
     search.seed([list(r) for r in routes])
     started = time.perf_counter()

@@ -31,11 +31,16 @@ def main() -> None:
     ap.add_argument("--time-limit", type=float, default=20.0)
     ap.add_argument("--twins", action="store_true", help="vehicles in pairs with a shared depot and speed")
     ap.add_argument("--recheck-walks", action="store_true", help="setpart_bound's recheck_walks option")
+    ap.add_argument("--subset-rows", action="store_true", help="setpart_bound's subset_rows option")
     ap.add_argument("--out", default="results/setpart/validity.csv")
     args = ap.parse_args()
     violations = total = 0
     make = twin_instance if args.twins else mixed_instance
-    suite = ("twins" if args.twins else "mixed") + (", recheck_walks" if args.recheck_walks else "")
+    suite = (
+        ("twins" if args.twins else "mixed")
+        + (", recheck_walks" if args.recheck_walks else "")
+        + (", subset_rows" if args.subset_rows else "")
+    )
     with csv_rows(args.out, FIELDS, f"0..{args.seeds - 1} per (n, m); suite {suite}") as write:
         for n in args.sizes:
             for m in args.vehicles:
@@ -43,7 +48,9 @@ def main() -> None:
                     inst = make(n, m, seed)
                     opt = solve_brute(inst).makespan
                     t0 = time.perf_counter()
-                    b = setpart_bound(inst, time_limit=args.time_limit, recheck_walks=args.recheck_walks)
+                    b = setpart_bound(
+                        inst, time_limit=args.time_limit, recheck_walks=args.recheck_walks, subset_rows=args.subset_rows
+                    )
                     runtime = time.perf_counter() - t0
                     verified = verify_certificate(inst, b.certificate) if b.certificate is not None else ""
                     bad = b.value > opt * (1 + 1e-9) + 1e-9

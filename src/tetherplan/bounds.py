@@ -99,10 +99,11 @@ def setpart_lower_bound(
     time_limit: float | None = 60.0,
     progress: bool = False,
     recheck_walks: bool = False,
+    subset_rows: bool = False,
 ) -> dict[str, Any]:
     """The set-partitioning bound, started from ``lower`` and from the ``relaxed`` plan (its
     makespan the top of the search, its routes the first columns); ``value`` is always proven.
-    ``recheck_walks``: see :func:`tetherplan.exact.setpart.setpart_bound`."""
+    ``recheck_walks``, ``subset_rows``: see :func:`tetherplan.exact.setpart.setpart_bound`."""
     from .exact.setpart import setpart_bound
     from .heuristic.relaxed import relaxed_routes
 
@@ -119,6 +120,7 @@ def setpart_lower_bound(
         time_limit=remaining,
         progress=progress,
         recheck_walks=recheck_walks,
+        subset_rows=subset_rows,
     )
     return {**res.to_dict(), "incumbent": upper}
 
@@ -136,6 +138,7 @@ def lower_bounds(
     mdtsp_solver: str = "bp",
     progress: bool = False,
     recheck_walks: bool = False,
+    subset_rows: bool = False,
 ) -> dict[str, Any]:
     """Compute the valid lower bounds asked for, plus ``best``.
 
@@ -156,8 +159,8 @@ def lower_bounds(
         the best of the other bounds.
     progress : bool
         Log the set-partitioning search's trials at INFO level (``tetherplan -v bound``).
-    recheck_walks : bool
-        The set-partitioning search's option of that name (:func:`tetherplan.exact.setpart.setpart_bound`).
+    recheck_walks, subset_rows : bool
+        The set-partitioning search's options of these names (:func:`tetherplan.exact.setpart.setpart_bound`).
 
     Returns
     -------
@@ -177,7 +180,12 @@ def lower_bounds(
     if setpart:
         cheap = _best(found, ("lp", "dual", "flow"))
         found["setpart"] = setpart_lower_bound(
-            instance, lower=cheap, time_limit=time_limit, progress=progress, recheck_walks=recheck_walks
+            instance,
+            lower=cheap,
+            time_limit=time_limit,
+            progress=progress,
+            recheck_walks=recheck_walks,
+            subset_rows=subset_rows,
         )
     if mdtsp:
         start = _best(found, BOUNDS)

@@ -19,7 +19,12 @@ dominating label's memory is a subset of the targets of its half of ``P``, and `
 on the forward half nor ``v_{q*}`` on the backward one.  So it finds such a pair and returns at
 least ``prize(P)``.  (``q* = 0`` or ``q* = r``: ``P`` is one half alone, a closable label itself.)
 The memories are not compared beyond that, so the join may count a target on both halves: a
-relaxation, still an upper bound.  When the label cap stops the run early, the heap's bounds are
+relaxation, still an upper bound.  With subset-row charges (:mod:`.labeling`) a pair pays, on top
+of its halves' own charges, ``sigma_c`` for every cut where both halves visited its targets an
+odd number of times (``floor((a + b) / 2) = floor(a / 2) + floor(b / 2) + [a, b odd]``), so the
+pair's value is the joined walk's exact prize; a processed label "covers" the half it stands for
+(every continuation is worth at least as much after it, :mod:`.labeling`), so the pair of covers
+is worth at least the route.  When the label cap stops the run early, the heap's bounds are
 folded in as for the one-directional labeling: the first unprocessed label of either chain is in
 the heap, and its bound covers the rest of ``P``.
 """
@@ -28,6 +33,8 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+from .labeling import cut_charge
 
 
 @njit(cache=True)
@@ -43,6 +50,8 @@ def join_halves(
     half: float,
     t_max: float,
     theta: float,
+    par: np.ndarray,
+    sigma: np.ndarray,
 ) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
     """Best joins of processed forward labels (``time <= half``) with processed backward labels.
 
@@ -79,6 +88,9 @@ def join_halves(
     for j in range(n):
         if start[j + 1] > start[j]:
             node_max[j] = s_pmax[start[j + 1] - 1]
+    charged = False  # subset-row charges: a pair pays sigma_c where both halves' parities are odd
+    for c in range(sigma.shape[0]):
+        charged |= sigma[c] > 0.0
     best = -np.inf
     vals = np.empty(proc_ids.shape[0])
     fwd = np.empty(proc_ids.shape[0], dtype=np.int64)
@@ -111,7 +123,7 @@ def join_halves(
                     hi = mid
             first = start[j]
             c = ng_pos[j, i]  # the backward half must not remember i either
-            if c < 0 or not (mask[s_arg[lo]] >> c) & 1:
+            if not charged and (c < 0 or not (mask[s_arg[lo]] >> c) & 1):
                 if pf + s_pmax[lo] > top:
                     top = pf + s_pmax[lo]
                     arg = s_arg[lo]
@@ -119,9 +131,11 @@ def join_halves(
             idx = lo
             while idx >= first and pf + s_pmax[idx] > top:  # s_pmax bounds every earlier label
                 lab = s_lab[idx]
-                if not (mask[lab] >> c) & 1 and pf + prize[lab] > top:
-                    top = pf + prize[lab]
-                    arg = lab
+                if c < 0 or not (mask[lab] >> c) & 1:
+                    val = pf + prize[lab] - cut_charge(par[f] & par[lab], sigma) if charged else pf + prize[lab]
+                    if val > top:
+                        top = val
+                        arg = lab
                 idx -= 1
         if arg >= 0:
             if top > best:

@@ -6,7 +6,11 @@ vehicle, every target covered)::
 
     sum_i pi_i  <=  sum_k prize(route_k)  <=  sum_k max(0, UB_k).
 
-So ``sum_i pi_i > sum_k max(0, UB_k)`` proves that no plan has makespan ``<= T``.  The bounds come
+So ``sum_i pi_i > sum_k max(0, UB_k)`` proves that no plan has makespan ``<= T``.  With subset-row
+cuts (:mod:`.cuts`) and charges ``sigma_c >= 0``, a route's prize is ``sum_{i in r} pi_i - sum_c
+sigma_c floor(v_c(r) / 2)``, and as the routes of a plan hold at most one second visit per cut,
+``sum_i pi_i - sum_c sigma_c <= sum_k max(0, UB_k)``: the proof is ``sum pi - sum sigma > sum_k
+max(0, UB_k)``.  The bounds come
 from the exact ng-route labeling (:mod:`.labeling`, no per-node cap), run on ``pi`` alone: the
 LP solver that proposed ``pi`` is not trusted.  A certificate is accepted only with margin
 ``> REL_MARGIN * sum pi`` (floating point), and route durations up to ``T (1 + 1e-9) + 1e-9``
@@ -25,6 +29,7 @@ from numpy.typing import ArrayLike
 
 from ...instance import Instance
 from .completion import valid_ng_sets
+from .cuts import MAX_CUTS, RowCuts
 from .pricing import DEFAULT_NG_SIZE, Priced, VehiclePricer
 
 REL_MARGIN = 1e-7
@@ -43,11 +48,14 @@ class Certificate:
     ub : tuple of float
         Per vehicle, a proven upper bound on the prize of its routes of duration ``<= T``.
     margin : float
-        ``sum pi - sum ub`` (positive).
+        ``sum pi - sum sigma - sum ub`` (positive).
     ng_sets : tuple or None
         Per vehicle, the ng-neighbourhoods the bounds were computed with (grown by the decremental
         state-space relaxation); None: the ``ng_size`` nearest targets.  Any neighbourhoods that
         contain their own target give valid bounds, so a checker may use these.
+    cuts, sigma : tuple
+        Subset-row cuts (triples of targets, :mod:`.cuts`) and their charges ``>= 0``, under
+        which the bounds ``ub`` were computed; empty without cuts.
     """
 
     makespan: float
@@ -55,6 +63,8 @@ class Certificate:
     ub: tuple[float, ...]
     margin: float
     ng_sets: tuple[tuple[tuple[int, ...], ...], ...] | None = None
+    cuts: tuple[tuple[int, int, int], ...] = ()
+    sigma: tuple[float, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able form."""
@@ -62,7 +72,24 @@ class Certificate:
         out["margin"] = self.margin
         if self.ng_sets is not None:
             out["ng_sets"] = [[list(s) for s in sets] for sets in self.ng_sets]
+        if self.cuts:
+            out["cuts"] = [list(c) for c in self.cuts]
+            out["sigma"] = list(self.sigma)
         return out
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Certificate:
+        """The inverse of :meth:`to_dict` (a certificate read back from JSON)."""
+        sets = data.get("ng_sets")
+        return cls(
+            float(data["makespan"]),
+            tuple(map(float, data["pi"])),
+            tuple(map(float, data["ub"])),
+            float(data["margin"]),
+            None if sets is None else tuple(tuple(tuple(map(int, s)) for s in vehicle) for vehicle in sets),
+            tuple((int(a), int(b), int(c)) for a, b, c in data.get("cuts", [])),
+            tuple(map(float, data.get("sigma", []))),
+        )
 
 
 def required_margin(pi: ArrayLike) -> float:
@@ -72,7 +99,11 @@ def required_margin(pi: ArrayLike) -> float:
 
 
 def vehicle_bounds(
-    pricers: Sequence[VehiclePricer], pi: ArrayLike, t: float, thresholds: Sequence[float]
+    pricers: Sequence[VehiclePricer],
+    pi: ArrayLike,
+    t: float,
+    thresholds: Sequence[float],
+    cuts: RowCuts | None = None,
 ) -> list[Priced]:
     """Exact pricing of every vehicle for ``pi`` at ``T``, pruned against ``thresholds``.
 
@@ -80,13 +111,13 @@ def vehicle_bounds(
     (prize above the threshold) are columns the master lacked.
     """
     prize = np.maximum(np.asarray(pi, dtype=float), 0.0)
-    return [p.price(prize, t, float(th)) for p, th in zip(pricers, thresholds, strict=True)]
+    return [p.price(prize, t, float(th), cuts=cuts) for p, th in zip(pricers, thresholds, strict=True)]
 
 
-def certificate_margin(pi: ArrayLike, ubs: Sequence[float]) -> float:
-    """``sum pi - sum max(0, UB_k)`` in exactly rounded summation."""
+def certificate_margin(pi: ArrayLike, ubs: Sequence[float], sigma: Sequence[float] = ()) -> float:
+    """``sum pi - sum sigma - sum max(0, UB_k)`` in exactly rounded summation."""
     pos = np.maximum(np.asarray(pi, dtype=float), 0.0).tolist()
-    return math.fsum(pos) - math.fsum(max(0.0, float(u)) for u in ubs)
+    return math.fsum([*pos, *(-float(x) for x in sigma)]) - math.fsum(max(0.0, float(u)) for u in ubs)
 
 
 def verify_certificate(instance: Instance, cert: Certificate, *, ng_size: int = DEFAULT_NG_SIZE) -> bool:
@@ -103,12 +134,18 @@ def verify_certificate(instance: Instance, cert: Certificate, *, ng_size: int = 
         return False
     if len(cert.ub) != instance.m or not math.isfinite(cert.makespan):
         return False
+    sigma = np.asarray(cert.sigma, dtype=float)
+    if len(cert.cuts) != len(sigma) or len(cert.cuts) > MAX_CUTS or not np.all(np.isfinite(sigma)) or np.any(sigma < 0):
+        return False
+    if any(len(set(c)) != 3 or not all(0 <= i < instance.n for i in c) for c in cert.cuts):
+        return False
+    cuts = RowCuts.of(instance.n, cert.cuts, cert.sigma)
     if cert.ng_sets is None:
         pricers = [VehiclePricer(instance, k, ng_size) for k in range(instance.m)]
     else:
         if len(cert.ng_sets) != instance.m or not all(valid_ng_sets(s, instance.n) for s in cert.ng_sets):
             return False
         pricers = [VehiclePricer(instance, k, ng_sets=cert.ng_sets[k]) for k in range(instance.m)]
-    priced = vehicle_bounds(pricers, pi, cert.makespan, cert.ub)
+    priced = vehicle_bounds(pricers, pi, cert.makespan, cert.ub, cuts)
     ubs = [max(float(c), res.ub) for c, res in zip(cert.ub, priced, strict=True)]
-    return certificate_margin(pi, ubs) > required_margin(pi)
+    return certificate_margin(pi, ubs, cert.sigma) > required_margin(pi)

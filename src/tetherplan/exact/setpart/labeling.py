@@ -13,6 +13,16 @@ label at ``j`` whose memory is a subset of ``s``, kept for every ``s`` of the ``
 answers it in O(1).  A label whose prize plus a completion bound (fractional
 knapsack, :mod:`.completion`) cannot exceed ``theta`` is dropped.
 
+Subset-row cuts (:mod:`.cuts`; Jepsen, Petersen, Spoorendonk & Pisinger, Oper. Res. 56(2),
+2008).  Cut ``c`` over three targets charges ``sigma[c] >= 0`` for every second visit of its
+targets: a label keeps the parity of its visits per cut (bitmask ``par``; ``vcuts[v]`` the cuts
+holding ``v``), and extending to ``v`` pays ``sigma[c]`` for each cut with ``par`` and ``vcuts[v]``
+both set.  The completion bound ignores the charges (an upper bound still).  Dominance compares
+``p_1 - sum_{c in par_1} sigma[c] >= p_2``: any completion ``e`` charges ``L_1 + e`` at most
+``sum_{c in par_1} sigma[c]`` more than ``e`` alone and ``L_2 + e`` no less than ``e`` alone, so
+``L_1 + e`` is worth at least ``L_2 + e`` (the ``best`` table stores that charged value).  Without
+cuts (``sigma`` all 0) nothing changes.
+
 With ``per_node_cap == 0`` nothing else is dropped and the returned ``ub`` is an upper bound on
 the prize of every elementary route of duration ``<= t_max`` (``>= theta``); when ``label_cap``
 stops the search early, the heap's labels' bounds are folded into ``ub``, so it stays valid.
@@ -92,6 +102,19 @@ def _grow_f(a: np.ndarray, size: int) -> np.ndarray:
 
 
 @njit(cache=True)
+def cut_charge(bits: np.int64, sigma: np.ndarray) -> float:
+    """Sum of ``sigma[c]`` over the set bits ``c`` of ``bits``."""
+    total = 0.0
+    c = 0
+    while bits != 0:
+        if bits & 1:
+            total += sigma[c]
+        bits >>= 1
+        c += 1
+    return total
+
+
+@njit(cache=True)
 def label_routes(
     cost: np.ndarray,
     service: np.ndarray,
@@ -107,8 +130,21 @@ def label_routes(
     label_cap: int,
     loose: bool,
     half: float,
+    vcuts: np.ndarray,
+    sigma: np.ndarray,
 ) -> tuple[
-    np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, float, bool, int, np.ndarray, np.ndarray, np.ndarray
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    float,
+    bool,
+    int,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
 ]:
     """Run the labeling; see the module docstring.
 
@@ -127,9 +163,9 @@ def label_routes(
         False when ``label_cap`` stopped the search (``ub`` then includes the heap's bounds).
     n_labels : int
         Number of labels created.
-    prize, mask, proc_ids : ndarray
-        Every label's prize and ng-memory, and the processed (undominated) labels in processing order
-        (non-decreasing duration).
+    prize, mask, proc_ids, par : ndarray
+        Every label's prize and ng-memory, the processed (undominated) labels in processing order
+        (non-decreasing duration), and every label's subset-row parities.
     """
     n = prize.shape[0]
     depot = n
@@ -140,6 +176,7 @@ def label_routes(
     lab_time = np.empty(cap, dtype=np.float64)
     lab_prize = np.empty(cap, dtype=np.float64)
     lab_mask = np.empty(cap, dtype=np.int64)
+    lab_par = np.empty(cap, dtype=np.int64)  # per subset-row cut, the parity of the visits of its targets
     lab_bound = np.empty(cap, dtype=np.float64)
     heap_keys = np.empty(cap, dtype=np.float64)
     heap_ids = np.empty(cap, dtype=np.int64)
@@ -171,6 +208,7 @@ def label_routes(
         lab_time[n_lab] = t
         lab_prize[n_lab] = prize[j]
         lab_mask[n_lab] = 1
+        lab_par[n_lab] = vcuts[j]
         lab_bound[n_lab] = bound
         _heap_push(heap_keys, heap_ids, heap_size, t, n_lab)
         heap_size += 1
@@ -190,10 +228,12 @@ def label_routes(
             continue  # dominated: an earlier (no longer) label at j, prize >=, memory a subset
         if per_node_cap > 0 and proc_cnt[j] >= per_node_cap:
             continue
+        par = lab_par[cur]
+        worth = p - cut_charge(par, sigma)  # what it guarantees to any completion (module docstring)
         sup = full - 1 if loose else mk  # loose: only the full mask is ever queried
         while sup < full:  # every superset of mk now has this label as a candidate dominator
-            if best_sub[j, sup] < p:
-                best_sub[j, sup] = p
+            if best_sub[j, sup] < worth:
+                best_sub[j, sup] = worth
             sup = (sup + 1) | mk
         proc_cnt[j] += 1
         if n_proc >= proc_ids.shape[0]:
@@ -218,7 +258,7 @@ def label_routes(
             t2 = t + cost[j, v] + service[v]
             if t2 + cost[v, depot] > t_max or t2 - service[v] > half:
                 continue
-            p2 = p + prize[v]
+            p2 = p + prize[v] - cut_charge(par & vcuts[v], sigma)
             bound = p2 + _knapsack(t_max - t2 - cb_off[v], cum_w, cum_p) * (1.0 + 1e-9) + slack
             if bound <= theta or (per_node_cap == 0 and bound <= best):
                 continue
@@ -243,6 +283,7 @@ def label_routes(
                 lab_time = _grow_f(lab_time, cap)
                 lab_prize = _grow_f(lab_prize, cap)
                 lab_mask = _grow_f(lab_mask, cap)
+                lab_par = _grow_f(lab_par, cap)
                 lab_bound = _grow_f(lab_bound, cap)
                 heap_keys = _grow_f(heap_keys, cap)
                 heap_ids = _grow_f(heap_ids, cap)
@@ -251,6 +292,7 @@ def label_routes(
             lab_time[n_lab] = t2
             lab_prize[n_lab] = p2
             lab_mask[n_lab] = m2
+            lab_par[n_lab] = par ^ vcuts[v]
             lab_bound[n_lab] = bound
             _heap_push(heap_keys, heap_ids, heap_size, t2, n_lab)
             heap_size += 1
@@ -273,4 +315,5 @@ def label_routes(
         lab_prize[:n_lab],
         lab_mask[:n_lab],
         proc_ids[:n_proc],
+        lab_par[:n_lab],
     )

@@ -21,13 +21,14 @@ import logging
 import os
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import highspy
 import numpy as np
 from numpy.typing import NDArray
 
 from ...errors import TetherplanError
+from .cuts import coefficient
 
 logger = logging.getLogger(__name__)
 
@@ -42,6 +43,7 @@ class MasterSolution:
     pi: FloatArray
     mu: FloatArray
     support: tuple[tuple[int, tuple[int, ...], float], ...]  # (vehicle, route, value)
+    sigma: FloatArray = field(default_factory=lambda: np.zeros(0))  # subset-row cuts' charges, >= 0
 
 
 def _quiet_highs() -> highspy.Highs:
@@ -109,6 +111,7 @@ class Master:
         self._dropped: set[int] = set()  # walks switched off by drop_walks() until re-priced
         self._flat_col: list[int] = []  # (column, target) incidence, flattened, for restrict()
         self._flat_target: list[int] = []
+        self.cuts: list[tuple[int, int, int]] = []  # subset-row cuts, rows n + m + c
         self.limit = inf
         self.allow: NDArray[np.bool_] | None = None
 
@@ -142,6 +145,10 @@ class Master:
         targets, visits = np.unique(np.asarray(route, dtype=np.int32), return_counts=True)
         rows = np.append(targets, np.int32(self.n + k)).astype(np.int32)
         values = np.append((visits if per_visit else np.minimum(visits, 1)).astype(float), 1.0)
+        for c, triple in enumerate(self.cuts):  # its coefficients in the subset-row cuts so far
+            if a := coefficient(route, triple):
+                rows = np.append(rows, np.int32(self.n + self.m + c))
+                values = np.append(values, float(a))
         on = duration <= self.limit and (self.allow is None or bool(self.allow[k, targets].all()))
         self._flat_col.extend([len(self.routes)] * len(targets))
         self._flat_target.extend(targets.tolist())
@@ -174,6 +181,15 @@ class Master:
             for c in change:
                 self.active[int(c)] = bool(want[c])
 
+    def add_cut(self, triple: tuple[int, int, int]) -> None:
+        """Add the subset-row cut ``sum_r floor(v_S(r) / 2) x_r <= 1`` over ``triple`` (:mod:`.cuts`),
+        valid for every plan at every ``T``, so it stays for the later trials."""
+        cols = [c for c, route in enumerate(self.routes) if coefficient(route, triple)]
+        idx = (np.asarray(cols, dtype=np.int64) + self.n).astype(np.int32)
+        vals = np.array([float(coefficient(self.routes[c], triple)) for c in cols])
+        self.h.addRow(-highspy.kHighsInf, 1.0, len(idx), idx, vals)
+        self.cuts.append(triple)
+
     def drop_walks(self) -> int:
         """Switch off every active column that revisits a target (an ng-walk) until it is priced again
         (:meth:`add`) or the next :meth:`restrict`; returns how many.
@@ -203,5 +219,6 @@ class Master:
             (self.vehicle[c], self.routes[c], float(values[c])) for c in np.flatnonzero(values > 1e-9).tolist()
         )
         objective = float(self.h.getInfo().objective_function_value)
-        mu = duals[self.n :][self.twins]  # a pooled group's members share its row's dual
-        return MasterSolution(objective, duals[: self.n].copy(), mu, support)
+        mu = duals[self.n : self.n + self.m][self.twins]  # a pooled group's members share its row's dual
+        sigma = np.maximum(-duals[self.n + self.m :], 0.0)  # a cut row's dual is <= 0: minus it, the charge
+        return MasterSolution(objective, duals[: self.n].copy(), mu, support, sigma)

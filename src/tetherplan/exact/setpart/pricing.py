@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from ...instance import Instance
 from .bidir import join_halves
 from .completion import MAX_NG, completion_tables, ng_neighbourhoods, ng_tables
+from .cuts import RowCuts
 from .labeling import label_routes
 
 logger = logging.getLogger(__name__)
@@ -164,6 +165,7 @@ class VehiclePricer:
         loose: bool = False,
         label_cap: int = EXACT_LABEL_CAP,
         max_routes: int = 20,
+        cuts: RowCuts | None = None,
     ) -> Priced:
         """Routes of duration ``<= T`` with prize above ``theta``, and (exact mode) an upper bound.
 
@@ -183,32 +185,52 @@ class VehiclePricer:
             Labels after which an exact call stops (its bound stays valid).
         max_routes : int
             Most routes returned.
+        cuts : RowCuts, optional
+            Subset-row cuts and their charges: a route's prize is its targets' prizes minus
+            ``sigma[c]`` per second visit of cut ``c``'s targets (:mod:`.cuts`).
         """
         self.calls += 1
         gain = np.ascontiguousarray(np.maximum(np.asarray(prize, dtype=np.float64), 0.0))
         cb_off, cum_w, cum_p = completion_tables(self.cost, self.service, gain)
         t_max = feasible_limit(t)
         half = 0.5 * t_max if self.bidirectional else np.inf
-        node, parent, time, close_ids, close_prize, ub, complete, labels, lab_prize, lab_mask, proc_ids = label_routes(
-            self.cost,
-            self.service,
-            gain,
-            t_max,
-            self.ng_list,
-            self.ng_pos,
-            cb_off,
-            cum_w,
-            cum_p,
-            float(theta),
-            int(per_node_cap),
-            int(label_cap),
-            bool(loose),
-            float(half),
+        rows = cuts if cuts is not None else RowCuts.none(len(gain))
+        node, parent, time, close_ids, close_prize, ub, complete, labels, lab_prize, lab_mask, proc_ids, par = (
+            label_routes(
+                self.cost,
+                self.service,
+                gain,
+                t_max,
+                self.ng_list,
+                self.ng_pos,
+                cb_off,
+                cum_w,
+                cum_p,
+                float(theta),
+                int(per_node_cap),
+                int(label_cap),
+                bool(loose),
+                float(half),
+                rows.vcuts,
+                rows.sigma,
+            )
         )
         walks = [_path(node, parent, int(i)) for i in close_ids[np.argsort(-close_prize, kind="stable")][:max_routes]]
         if self.bidirectional:
             joined, vals, fwd, bwd = join_halves(
-                self.cost, node, time, lab_prize, lab_mask, self.ng_pos, proc_ids, len(gain), half, t_max, float(theta)
+                self.cost,
+                node,
+                time,
+                lab_prize,
+                lab_mask,
+                self.ng_pos,
+                proc_ids,
+                len(gain),
+                half,
+                t_max,
+                float(theta),
+                par,
+                rows.sigma,
             )
             ub = max(float(ub), float(joined))
             for q in np.argsort(-vals, kind="stable")[:max_routes]:
@@ -219,7 +241,7 @@ class VehiclePricer:
             walk = tuple(path)
             for route in (walk, tuple(dict.fromkeys(walk))):  # the ng-route and its elementary shortcut
                 if route not in found:
-                    found[route] = float(gain[list(route)].sum())
+                    found[route] = float(gain[list(route)].sum()) - rows.charge(route)
         ordered = sorted(found.items(), key=lambda item: -item[1])
         routes = tuple(r for r, _ in ordered)
         return Priced(

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from ...errors import TetherplanError
 from ...instance import Instance
 from .certificate import Certificate, certificate_margin, required_margin
+from .cuts import MAX_CUTS, RowCuts, violated
 from .master import Master, MasterSolution
 from .pricing import DEFAULT_NG_SIZE, EXACT_LABEL_CAP, Priced, VehiclePricer, feasible_limit, twin_of
 from .result import SetPartBound, Trial
@@ -33,6 +34,7 @@ FEASIBLE_EPS = 1e-7  # phase-1 objective below this: the covering LP counts as f
 HEURISTIC_ROUTES = 10  # routes per vehicle and call of the heuristic pricing
 HEURISTIC_LABELS = 300_000  # labels per heuristic call (its routes are real; it proves nothing)
 MIN_LABEL_CAP = 10_000  # the least label cap of an exact call near the deadline
+CUTS_PER_ROUND = 16  # subset-row cuts added per separation (MAX_CUTS in all)
 
 
 class ColumnSearch:
@@ -47,10 +49,13 @@ class ColumnSearch:
         dssr: bool = False,
         pooled: bool = False,
         recheck_walks: bool = False,
+        cuts: bool = False,
     ) -> None:
         self.instance = instance
         self.use_dssr = dssr
         self.recheck_walks = recheck_walks
+        self.use_cuts = cuts
+        self.rows = RowCuts.none(instance.n)  # the master's subset-row cuts and their last charges
         # interchangeable vehicles (same depot and speed: the same travel times) share one pricer,
         # so one call prices them all (and DSSR grows their ng-sets together)
         self.twin = twin_of(instance)
@@ -124,7 +129,7 @@ class ColumnSearch:
         if self.label_rate is not None and np.isfinite(left):
             cap = int(min(EXACT_LABEL_CAP, max(MIN_LABEL_CAP, self.label_rate * left / self.round_calls)))
         t0 = time.perf_counter()
-        res = self.pricers[k].price(np.maximum(prize, 0.0), t, theta, label_cap=cap)
+        res = self.pricers[k].price(np.maximum(prize, 0.0), t, theta, label_cap=cap, cuts=self.rows)
         spent = time.perf_counter() - t0
         self.cut_short |= cap < EXACT_LABEL_CAP and not res.complete
         if res.labels > 10_000 and spent > 0:
@@ -185,6 +190,16 @@ class ColumnSearch:
             self.iterations += 1
             phase1 = sol.objective
             if phase1 <= FEASIBLE_EPS:
+                # feasible: cut the point off by subset-row cuts while some are violated (they hold
+                # for every plan at every T, so they stay for the later trials)
+                room = MAX_CUTS - len(self.master.cuts)
+                if self.use_cuts and room > 0:
+                    support = [(route, x) for _, route, x in sol.support]
+                    found = violated(support, self.instance.n, set(self.master.cuts), min(room, CUTS_PER_ROUND))
+                    for triple in found:
+                        self.master.add_cut(triple)
+                    if found:
+                        continue
                 # feasible with walks in the support: once per trial, drop the walks and let the
                 # pricing at this T bring back those it still finds (Master.drop_walks)
                 walks = any(len(set(route)) != len(route) for _, route, _ in sol.support)
@@ -195,13 +210,14 @@ class ColumnSearch:
                 return Trial(t, "feasible", phase1, count), None
             pi = np.clip(sol.pi, 0.0, 1.0)
             mu = np.minimum(sol.mu, 0.0)
+            self.rows = RowCuts.of(self.instance.n, self.master.cuts, sol.sigma)
             prizes = [pi if allow is None else np.where(allow[k], pi, 0.0) for k in range(m)]
             added = 0
             heuristic = self.price_all(
                 prizes,
                 [-mu[k] + 1e-7 for k in range(m)],
                 lambda k, prize, theta: self.pricers[k].price(
-                    prize, t, theta, loose=True, max_routes=HEURISTIC_ROUTES, label_cap=HEURISTIC_LABELS
+                    prize, t, theta, loose=True, max_routes=HEURISTIC_ROUTES, label_cap=HEURISTIC_LABELS, cuts=self.rows
                 ),
             )
             for k, res in enumerate(heuristic):
@@ -213,12 +229,13 @@ class ColumnSearch:
             thresholds = [-mu[k] + phase1 / (2 * m) for k in range(m)]
             priced = self.price_all(prizes, thresholds, lambda k, prize, theta: self.exact_price(k, prize, t, theta))
             ubs = [res.ub for res in priced]
-            margin = certificate_margin(pi, ubs)
+            charges = tuple(float(x) for x in self.rows.sigma[: len(self.rows.triples)])
+            margin = certificate_margin(pi, ubs, charges)
             if margin > required_margin(pi):
                 if allow is not None:  # a node's proof: its bounds hold for the node's routes only
                     return Trial(t, "infeasible", phase1, count), None
                 sets = tuple(p.neighbourhoods() for p in self.pricers)
-                cert = Certificate(t, tuple(float(x) for x in pi), tuple(ubs), margin, sets)
+                cert = Certificate(t, tuple(float(x) for x in pi), tuple(ubs), margin, sets, self.rows.triples, charges)
                 return Trial(t, "infeasible", phase1, count), cert
             for k, res in enumerate(priced):
                 added += self.add_priced(k, res, mu[k])
@@ -329,6 +346,7 @@ def setpart_bound(
     seed: int = 0,
     progress: bool = False,
     recheck_walks: bool = False,
+    subset_rows: bool = False,
 ) -> SetPartBound:
     """Lower bound on the optimal makespan (tethers ignored) by column generation over ``T``.
 
@@ -363,6 +381,10 @@ def setpart_bound(
         and continue column generation at that ``T`` (walks return only when priced again there).
         Walks found at other trials can make the master feasible where the pricing could still
         prove ``T``; off by default (not yet measured on the paper suites).
+    subset_rows : bool
+        Where a trial's master turns feasible, add the subset-row cuts over three targets that its
+        solution violates (:mod:`.cuts`, up to ``MAX_CUTS``) and go on; the pricing then charges
+        their duals (the certificate records cuts and charges).  Off by default.
 
     Returns
     -------
@@ -382,7 +404,9 @@ def setpart_bound(
     if not np.isfinite(hi) or hi < lo - 1e-9 * max(1.0, abs(lo)):
         raise TetherplanError(f"setpart_bound: upper {hi} is below the lower bound {lo} (or not finite)")
     lower_start, upper_start = lo, hi
-    search = ColumnSearch(instance, ng_size, deadline, log, dssr, pooled=True, recheck_walks=recheck_walks)
+    search = ColumnSearch(
+        instance, ng_size, deadline, log, dssr, pooled=True, recheck_walks=recheck_walks, cuts=subset_rows
+    )
     search.seed([list(r) for r in routes or []])
     lo, hi, cert, status, trials = lp_search(search, lo, hi, tol=tol, start=start)
     return SetPartBound(

@@ -1,0 +1,99 @@
+"""Subset-row cuts over three targets: separation and the charges they put on routes.
+
+For targets ``S = {a, b, c}`` every plan satisfies ``sum_r floor(v_S(r) / 2) x_r <= 1``, with
+``v_S(r)`` the visits of ``r`` to ``S`` (Jepsen, Petersen, Spoorendonk & Pisinger, Oper. Res.
+56(2), 2008): each target is on exactly one route, so at most one route holds two of the three.
+In the phase-1 master such a row's dual ``-sigma <= 0`` turns into a charge ``sigma`` per second
+visit of ``S`` in the pricing (:mod:`.labeling`) and into ``sum sigma`` on the certificate's side
+(:mod:`.certificate`).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+MAX_CUTS = 62  # a label keeps its parities in one int64 bitmask
+_TRIPLES: dict[int, NDArray[np.int64]] = {}
+
+
+@dataclass(frozen=True)
+class RowCuts:
+    """Cuts (triples of targets) with their charges ``sigma >= 0``, as the labeling reads them."""
+
+    n: int
+    triples: tuple[tuple[int, int, int], ...]
+    sigma: NDArray[np.float64]
+    vcuts: NDArray[np.int64] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if len(self.triples) > MAX_CUTS or len(self.sigma) != max(1, len(self.triples)):
+            raise ValueError("RowCuts: at most MAX_CUTS cuts, one charge each")
+        vcuts = np.zeros(self.n, dtype=np.int64)
+        for c, triple in enumerate(self.triples):
+            for i in triple:
+                vcuts[i] |= np.int64(1) << c
+        object.__setattr__(self, "vcuts", vcuts)
+
+    @classmethod
+    def none(cls, n: int) -> RowCuts:
+        """No cut (one zero charge: numba wants a non-empty array)."""
+        return cls(n, (), np.zeros(1))
+
+    @classmethod
+    def of(cls, n: int, triples: Sequence[Sequence[int]], sigma: ArrayLike) -> RowCuts:
+        """Cuts with charges, negative or tiny charges read as 0."""
+        if not triples:
+            return cls.none(n)
+        charge = np.maximum(np.asarray(sigma, dtype=np.float64), 0.0)
+        return cls(n, tuple((int(a), int(b), int(c)) for a, b, c in triples), charge)
+
+    def charge(self, route: Sequence[int]) -> float:
+        """``sum_c sigma[c] floor(v_c(route) / 2)``."""
+        if not self.triples:
+            return 0.0
+        return float(sum(s * coefficient(route, t) for t, s in zip(self.triples, self.sigma, strict=False)))
+
+
+def coefficient(route: Sequence[int], triple: Sequence[int]) -> int:
+    """``floor(visits of route to the triple / 2)``, the route's coefficient in the cut."""
+    return sum(1 for i in route if i in triple) // 2
+
+
+def violated(
+    support: Sequence[tuple[Sequence[int], float]],
+    n: int,
+    have: set[tuple[int, int, int]],
+    limit: int,
+    eps: float = 1e-3,
+) -> list[tuple[int, int, int]]:
+    """The ``limit`` most violated triples (left side above ``1 + eps``) of a master solution.
+
+    ``support`` holds the positive columns as (route, value); a route's visits count per visit.
+    """
+    if limit <= 0 or n < 3 or not support:
+        return []
+    if n not in _TRIPLES:
+        _TRIPLES[n] = np.array(list(itertools.combinations(range(n), 3)), dtype=np.int64)
+    triples = _TRIPLES[n]
+    counts = np.zeros((len(support), n))
+    for c, (route, _) in enumerate(support):
+        np.add.at(counts[c], np.asarray(route, dtype=np.int64), 1.0)
+    x = np.array([value for _, value in support])
+    lhs = np.zeros(len(triples))
+    for c in range(len(support)):  # one column at a time keeps memory at O(triples)
+        hit = counts[c][triples].sum(axis=1)
+        lhs += np.floor(hit / 2.0) * x[c]
+    order = np.argsort(-lhs, kind="stable")
+    out: list[tuple[int, int, int]] = []
+    for q in order:
+        if lhs[q] <= 1.0 + eps or len(out) >= limit:
+            break
+        triple = (int(triples[q, 0]), int(triples[q, 1]), int(triples[q, 2]))
+        if triple not in have:
+            out.append(triple)
+    return out

@@ -1,0 +1,129 @@
+"""Subset-row cuts: separation, the charged labeling against brute force, bounds and certificates."""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import json
+
+import numpy as np
+import pytest
+
+from tetherplan.exact.mdtsp.brute import solve_brute
+from tetherplan.exact.setpart import Certificate, VehiclePricer, setpart_bound, verify_certificate
+from tetherplan.exact.setpart.cuts import RowCuts, coefficient, violated
+from tetherplan.exact.setpart.master import Master
+from tetherplan.instance import Instance
+
+
+def _instance(n: int, m: int, seed: int) -> Instance:
+    rng = np.random.default_rng(seed)
+    return Instance(
+        rng.uniform(0, 3, (m, 3)),
+        rng.uniform(0, 3, (n, 3)),
+        speed=rng.uniform(0.5, 2.0, m),
+        service_time=rng.uniform(0, 1, n),
+    )
+
+
+def test_coefficient_counts_second_visits() -> None:
+    assert coefficient((0, 1, 5), (0, 1, 2)) == 1
+    assert coefficient((0, 1, 2), (0, 1, 2)) == 1
+    assert coefficient((0, 3), (0, 1, 2)) == 0
+    assert coefficient((0, 1, 0, 1), (0, 1, 2)) == 2  # a walk counts per visit
+
+
+def test_violated_finds_the_fractional_triangle() -> None:
+    # three routes of two of {0, 1, 2} at 1/2 each: left side 3/2 > 1
+    support = [((0, 1), 0.5), ((1, 2), 0.5), ((0, 2), 0.5), ((3,), 1.0)]
+    assert violated(support, 4, set(), 5) == [(0, 1, 2)]
+    assert violated(support, 4, {(0, 1, 2)}, 5) == []
+    assert violated([((0, 1), 1.0), ((2,), 1.0)], 3, set(), 5) == []  # an integer point violates none
+
+
+def test_a_cut_row_makes_the_triangle_infeasible() -> None:
+    # two twin vehicles (one row, at most 2 routes): the three pairs at 1/2 cover 0, 1, 2
+    # fractionally; the cut forbids it
+    master = Master(3, 2, [0, 0])
+    for route in ((0, 1), (1, 2), (0, 2)):
+        master.add(0, route, 1.0)
+    assert master.solve().objective == pytest.approx(0.0, abs=1e-9)
+    master.add_cut((0, 1, 2))
+    sol = master.solve()
+    assert sol.objective > 0.1
+    assert sol.sigma.shape == (1,) and sol.sigma[0] > 0
+    # LP duality with the cut row: sum pi + sum mu - sum sigma is the phase-1 optimum
+    assert sol.pi.sum() + sol.mu.sum() - sol.sigma.sum() == pytest.approx(sol.objective, abs=1e-9)
+
+
+def _charged_best(pricer: VehiclePricer, prize: np.ndarray, t: float, cuts: RowCuts) -> float:
+    best = 0.0
+    for r in range(1, len(prize) + 1):
+        for perm in itertools.permutations(range(len(prize)), r):
+            if pricer.duration(perm) <= t:
+                best = max(best, float(prize[list(perm)].sum()) - cuts.charge(perm))
+    return best
+
+
+@pytest.mark.parametrize("seed", range(16))
+def test_charged_labeling_against_brute_force(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(3, 8))
+    inst = _instance(n, 1, seed)
+    prize = rng.uniform(0, 1, n)
+    t = float(rng.uniform(2, 14))
+    triples = list(itertools.combinations(range(n), 3))
+    chosen = [triples[q] for q in rng.choice(len(triples), size=min(len(triples), 5), replace=False)]
+    cuts = RowCuts.of(n, chosen, rng.uniform(0, 0.8, len(chosen)))
+    truth = _charged_best(VehiclePricer(inst, 0), prize, t, cuts)
+    exact = VehiclePricer(inst, 0, ng_size=n, bidirectional=False).price(prize, t, -1.0, cuts=cuts)
+    assert exact.complete
+    assert exact.ub == pytest.approx(truth, abs=1e-9)  # full memory: elementary routes, charged exactly
+    for size in (1, 3, n):
+        for bidirectional in (False, True):
+            for theta in (-1.0, 0.5 * truth, 0.99 * truth):
+                res = VehiclePricer(inst, 0, ng_size=size, bidirectional=bidirectional).price(
+                    prize, t, theta, cuts=cuts
+                )
+                assert res.ub >= max(theta, truth) - 1e-12
+                for route, gain in zip(res.routes, res.prizes, strict=True):
+                    assert gain == pytest.approx(float(prize[list(route)].sum()) - cuts.charge(route))
+
+
+def test_subset_rows_keep_the_bound_valid_and_enter_the_proofs() -> None:
+    with_cuts = needed = 0
+    for seed in range(8):
+        rng = np.random.default_rng(500 + seed)
+        inst = _instance(int(rng.integers(7, 11)), 2, seed)
+        opt = solve_brute(inst).makespan
+        b = setpart_bound(inst, time_limit=30.0, subset_rows=True)
+        assert b.value <= opt * (1 + 1e-9) + 1e-9
+        if b.certificate is not None:
+            assert b.certificate.makespan == b.value
+            assert verify_certificate(inst, b.certificate)
+            with_cuts += bool(b.certificate.cuts)
+            bare = dataclasses.replace(b.certificate, cuts=(), sigma=())
+            needed += bool(b.certificate.cuts) and not verify_certificate(inst, bare)
+    assert with_cuts > 0  # the cuts took part in some proof
+    assert needed > 0  # and some proof needs them: its prizes alone prove nothing
+
+
+def test_a_certificate_with_malformed_cuts_is_refused() -> None:
+    for seed in range(8):
+        rng = np.random.default_rng(500 + seed)
+        inst = _instance(int(rng.integers(7, 11)), 2, seed)
+        cert = setpart_bound(inst, time_limit=30.0, subset_rows=True).certificate
+        if cert is not None and cert.cuts:
+            break
+    else:
+        pytest.fail("no certificate with cuts")
+    assert verify_certificate(inst, cert)
+    again = Certificate.from_dict(json.loads(json.dumps(cert.to_dict())))
+    assert again == cert and verify_certificate(inst, again)
+    negative = (-1.0, *cert.sigma[1:])
+    assert not verify_certificate(inst, dataclasses.replace(cert, sigma=negative))
+    assert not verify_certificate(inst, dataclasses.replace(cert, sigma=cert.sigma[1:]))
+    repeated = ((0, 0, 1), *cert.cuts[1:])
+    assert not verify_certificate(inst, dataclasses.replace(cert, cuts=repeated))
+    outside = ((0, 1, inst.n), *cert.cuts[1:])
+    assert not verify_certificate(inst, dataclasses.replace(cert, cuts=outside))
