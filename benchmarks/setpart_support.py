@@ -49,6 +49,7 @@ def main() -> None:
     ap.add_argument("--dssr", action="store_true", help="the elementary master with growing ng-sets")
     ap.add_argument("--recheck-walks", action="store_true", help="drop the support's walks once (recheck_walks)")
     ap.add_argument("--cuts", action="store_true", help="subset-row cuts where the master turns feasible")
+    ap.add_argument("--label-cap", type=int, help="labels per exact pricing call (default: the package's)")
     ap.add_argument("--certificate", type=Path, help="write the proof here when T is proven infeasible")
     ap.add_argument("--verify", type=Path, help="only re-check a certificate written by --certificate")
     args = ap.parse_args()
@@ -70,6 +71,7 @@ def main() -> None:
         recheck_walks=args.recheck_walks,
         cuts=args.cuts,
     )
+    search.label_cap = args.label_cap
     search.seed([list(r) for r in routes])
     started = time.perf_counter()
     trial, cert = search.trial(args.makespan)

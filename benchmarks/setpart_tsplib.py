@@ -113,12 +113,20 @@ def _matches(row: dict[str, str] | None) -> bool:
 
 
 def run_case(
-    name: str, m: int, time_limit: float, improve: float, flow: bool = False, recheck: bool = False
+    name: str,
+    m: int,
+    time_limit: float,
+    improve: float,
+    flow: bool = False,
+    recheck: bool = False,
+    subset_rows: bool = False,
 ) -> dict[str, Any]:
     inst = read_tsplib(ROOT / "instances" / "tsplib" / f"{name}.tsp", m)
     t0 = time.perf_counter()
     # with flow, the set-partitioning search starts from the flow bound (each gets time_limit)
-    found = lower_bounds(inst, setpart=True, flow=flow, time_limit=time_limit, recheck_walks=recheck)
+    found = lower_bounds(
+        inst, setpart=True, flow=flow, time_limit=time_limit, recheck_walks=recheck, subset_rows=subset_rows
+    )
     sp = found["setpart"]
     t1 = time.perf_counter()
     plan = solve(inst, "relaxed", improve=improve)
@@ -150,6 +158,7 @@ def main() -> None:
     ap.add_argument("--improve", type=float, default=10.0, help="seconds of relaxed local search (default 10)")
     ap.add_argument("--flow", action="store_true", help="start the setpart search from the flow bound")
     ap.add_argument("--recheck-walks", action="store_true", help="the setpart search's recheck_walks option")
+    ap.add_argument("--subset-rows", action="store_true", help="the setpart search's subset_rows option")
     ap.add_argument("--published", default="results/setpart/tsplib_published.csv")
     ap.add_argument("--out", default="results/setpart/tsplib.csv")
     args = ap.parse_args()
@@ -170,7 +179,7 @@ def _cases(args: argparse.Namespace) -> list[dict[str, Any]]:
     done: list[dict[str, Any]] = []
     for name in args.instances:
         for m in args.vehicles:
-            row = run_case(name, m, args.time_limit, args.improve, args.flow, args.recheck_walks)
+            row = run_case(name, m, args.time_limit, args.improve, args.flow, args.recheck_walks, args.subset_rows)
             print(
                 f"{name} m={m}: bound {row['setpart_bound']:.2f} ({row['setpart_status']}, {row['setpart_s']:.0f} s), "
                 f"plan {row['best_plan']:.2f}",

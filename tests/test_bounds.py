@@ -84,3 +84,17 @@ def test_bound_command_flow_flag(tmp_path, capsys):
     found = json.loads(capsys.readouterr().out)
     assert set(found["flow"]) >= {"value", "status", "cuts", "rounds", "runtime_s"}
     assert found["best"] >= found["flow"]["value"] >= found["round_trip"]
+
+
+def test_bound_command_setpart_options(tmp_path, capsys):
+    from tetherplan.io import read_instance
+
+    path = tmp_path / "i.json"
+    assert main(["generate", "--targets", "8", "--vehicles", "2", "--seed", "4", "--out", str(path)]) == 0
+    capsys.readouterr()
+    args = ["bound", str(path), "--json", "--no-mdtsp", "--no-lp", "--subset-rows", "--recheck-walks"]
+    assert main(args) == 0
+    found = json.loads(capsys.readouterr().out)
+    opt = solve_brute(read_instance(path)).makespan
+    assert found["setpart"]["value"] <= opt * (1 + 1e-9)
+    assert found["best"] >= found["setpart"]["value"]

@@ -239,6 +239,8 @@ def _cmd_bound(args: argparse.Namespace) -> int:
         solver=args.solver,
         mdtsp_solver=args.mdtsp_solver,
         progress=args.verbose,
+        recheck_walks=args.recheck_walks,
+        subset_rows=args.subset_rows,
     )
     if args.json:
         _print_json(found)
@@ -404,6 +406,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-setpart", action="store_true", help="skip the set-partitioning bound (column generation)")
     p.add_argument(
         "--flow", action="store_true", help="also the flow bound (edge LP with cuts; setpart starts from it)"
+    )
+    p.add_argument(
+        "--subset-rows", action="store_true", help="setpart: subset-row cuts where the master turns feasible"
+    )
+    p.add_argument(
+        "--recheck-walks", action="store_true", help="setpart: drop the walks once where the master turns feasible"
     )
     p.add_argument("--solver", default="highs", metavar="NAME", help="Pyomo LP solver (default highs)")
     p.add_argument(

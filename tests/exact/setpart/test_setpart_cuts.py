@@ -81,11 +81,11 @@ def test_charged_labeling_against_brute_force(seed: int) -> None:
     assert exact.ub == pytest.approx(truth, abs=1e-9)  # full memory: elementary routes, charged exactly
     for size in (1, 3, n):
         for bidirectional in (False, True):
-            for theta in (-1.0, 0.5 * truth, 0.99 * truth):
+            for theta, budget in itertools.product((-1.0, 0.5 * truth, 0.99 * truth), (0, 3, 10**8)):
                 res = VehiclePricer(inst, 0, ng_size=size, bidirectional=bidirectional).price(
-                    prize, t, theta, cuts=cuts
+                    prize, t, theta, cuts=cuts, join_budget=budget
                 )
-                assert res.ub >= max(theta, truth) - 1e-12
+                assert res.ub >= max(theta, truth) - 1e-12  # a join cut short stays a bound
                 for route, gain in zip(res.routes, res.prizes, strict=True):
                     assert gain == pytest.approx(float(prize[list(route)].sum()) - cuts.charge(route))
 

@@ -22,7 +22,8 @@ The memories are not compared beyond that, so the join may count a target on bot
 relaxation, still an upper bound.  With subset-row charges (:mod:`.labeling`) a pair pays, on top
 of its halves' own charges, ``sigma_c`` for every cut where both halves visited its targets an
 odd number of times (``floor((a + b) / 2) = floor(a / 2) + floor(b / 2) + [a, b odd]``), so the
-pair's value is the joined walk's exact prize; a processed label "covers" the half it stands for
+pair's value is the joined walk's exact prize (once ``budget`` pairs have been scanned, the rest
+count by the prefix maximum of their prizes, an upper bound); a processed label "covers" the half it stands for
 (every continuation is worth at least as much after it, :mod:`.labeling`), so the pair of covers
 is worth at least the route.  When the label cap stops the run early, the heap's bounds are
 folded in as for the one-directional labeling: the first unprocessed label of either chain is in
@@ -35,6 +36,8 @@ import numpy as np
 from numba import njit
 
 from .labeling import cut_charge
+
+JOIN_BUDGET = 100_000_000  # charged pairs scanned per call; beyond, the rest count as a bound
 
 
 @njit(cache=True)
@@ -52,6 +55,7 @@ def join_halves(
     theta: float,
     par: np.ndarray,
     sigma: np.ndarray,
+    budget: int,
 ) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
     """Best joins of processed forward labels (``time <= half``) with processed backward labels.
 
@@ -91,6 +95,7 @@ def join_halves(
     charged = False  # subset-row charges: a pair pays sigma_c where both halves' parities are odd
     for c in range(sigma.shape[0]):
         charged |= sigma[c] > 0.0
+    scanned = 0  # charged pairs scanned, up to ``budget``
     best = -np.inf
     vals = np.empty(proc_ids.shape[0])
     fwd = np.empty(proc_ids.shape[0], dtype=np.int64)
@@ -104,6 +109,7 @@ def join_halves(
         pf = prize[f]
         top = -np.inf
         arg = -1
+        loose_top = -np.inf  # bounds of scans cut short (budget): valid for ub, no pair behind them
         for j in range(n):
             if j == i or pf + node_max[j] <= top:
                 continue
@@ -130,6 +136,11 @@ def join_halves(
                 continue
             idx = lo
             while idx >= first and pf + s_pmax[idx] > top:  # s_pmax bounds every earlier label
+                if charged and scanned >= budget:  # the rest only as a bound: none is worth more
+                    if pf + s_pmax[idx] > loose_top:
+                        loose_top = pf + s_pmax[idx]
+                    break
+                scanned += 1
                 lab = s_lab[idx]
                 if c < 0 or not (mask[lab] >> c) & 1:
                     val = pf + prize[lab] - cut_charge(par[f] & par[lab], sigma) if charged else pf + prize[lab]
@@ -137,6 +148,8 @@ def join_halves(
                         top = val
                         arg = lab
                 idx -= 1
+        if loose_top > best:
+            best = loose_top
         if arg >= 0:
             if top > best:
                 best = top

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...instance import Instance
-from .bidir import join_halves
+from .bidir import JOIN_BUDGET, join_halves
 from .completion import MAX_NG, completion_tables, ng_neighbourhoods, ng_tables
 from .cuts import RowCuts
 from .labeling import label_routes
@@ -166,6 +166,7 @@ class VehiclePricer:
         label_cap: int = EXACT_LABEL_CAP,
         max_routes: int = 20,
         cuts: RowCuts | None = None,
+        join_budget: int = JOIN_BUDGET,
     ) -> Priced:
         """Routes of duration ``<= T`` with prize above ``theta``, and (exact mode) an upper bound.
 
@@ -188,6 +189,8 @@ class VehiclePricer:
         cuts : RowCuts, optional
             Subset-row cuts and their charges: a route's prize is its targets' prizes minus
             ``sigma[c]`` per second visit of cut ``c``'s targets (:mod:`.cuts`).
+        join_budget : int
+            Charged pairs the bidirectional join scans exactly; the rest count by a looser bound.
         """
         self.calls += 1
         gain = np.ascontiguousarray(np.maximum(np.asarray(prize, dtype=np.float64), 0.0))
@@ -231,6 +234,7 @@ class VehiclePricer:
                 float(theta),
                 par,
                 rows.sigma,
+                int(join_budget),
             )
             ub = max(float(ub), float(joined))
             for q in np.argsort(-vals, kind="stable")[:max_routes]:

@@ -56,6 +56,7 @@ class ColumnSearch:
         self.recheck_walks = recheck_walks
         self.use_cuts = cuts
         self.rows = RowCuts.none(instance.n)  # the master's subset-row cuts and their last charges
+        self.label_cap: int | None = None  # labels per exact call (None: EXACT_LABEL_CAP)
         # interchangeable vehicles (same depot and speed: the same travel times) share one pricer,
         # so one call prices them all (and DSSR grows their ng-sets together)
         self.twin = twin_of(instance)
@@ -124,14 +125,15 @@ class ColumnSearch:
         """Exact pricing of vehicle ``k`` (its ``ub`` bounds every route's prize), with a label cap
         that the time left can afford at the label rate measured so far: a capped call still
         returns a valid, weaker bound (:mod:`.labeling`), and the deadline is kept."""
-        cap = EXACT_LABEL_CAP
+        base = self.label_cap or EXACT_LABEL_CAP
+        cap = base
         left = self.deadline - time.perf_counter()
         if self.label_rate is not None and np.isfinite(left):
-            cap = int(min(EXACT_LABEL_CAP, max(MIN_LABEL_CAP, self.label_rate * left / self.round_calls)))
+            cap = int(min(base, max(MIN_LABEL_CAP, self.label_rate * left / self.round_calls)))
         t0 = time.perf_counter()
         res = self.pricers[k].price(np.maximum(prize, 0.0), t, theta, label_cap=cap, cuts=self.rows)
         spent = time.perf_counter() - t0
-        self.cut_short |= cap < EXACT_LABEL_CAP and not res.complete
+        self.cut_short |= cap < base and not res.complete
         if res.labels > 10_000 and spent > 0:
             rate = res.labels / spent
             self.label_rate = rate if self.label_rate is None else min(self.label_rate, rate)
