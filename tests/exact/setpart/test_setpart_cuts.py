@@ -127,3 +127,61 @@ def test_a_certificate_with_malformed_cuts_is_refused() -> None:
     assert not verify_certificate(inst, dataclasses.replace(cert, cuts=repeated))
     outside = ((0, 1, inst.n), *cert.cuts[1:])
     assert not verify_certificate(inst, dataclasses.replace(cert, cuts=outside))
+
+
+def test_charges_lower_the_bidirectional_bound_and_a_short_join_says_so() -> None:
+    lower = 0
+    for seed in range(16):
+        rng = np.random.default_rng(seed)
+        n = int(rng.integers(3, 8))
+        inst = _instance(n, 1, seed)
+        prize = rng.uniform(0, 1, n)
+        t = float(rng.uniform(2, 14))
+        triples = list(itertools.combinations(range(n), 3))
+        cuts = RowCuts.of(n, triples[:5], np.full(min(5, len(triples)), 0.5))
+        pricer = VehiclePricer(inst, 0, ng_size=n)
+        assert pricer.bidirectional
+        charged, plain = pricer.price(prize, t, -1.0, cuts=cuts), pricer.price(prize, t, -1.0)
+        truth = _charged_best(pricer, prize, t, cuts)
+        assert truth - 1e-12 <= charged.ub <= plain.ub + 1e-12
+        lower += charged.ub < plain.ub - 1e-9
+        short = pricer.price(prize, t, -1.0, cuts=cuts, join_budget=0)
+        if short.ub > charged.ub + 1e-9:  # the budget ran out and the bound loosened
+            assert not short.complete
+    assert lower >= 4  # the join charges its pairs (ignoring them would leave the plain bound)
+
+
+def test_the_last_parity_bit_is_charged() -> None:
+    # 62 cuts, only the last charged: the route through its three targets pays once
+    n = 9
+    inst = _instance(n, 1, 3)
+    triples = list(itertools.combinations(range(n), 3))[:62]
+    sigma = np.zeros(62)
+    sigma[61] = 0.4
+    cuts = RowCuts.of(n, triples, sigma)
+    route = triples[61]
+    assert cuts.charge(route) == pytest.approx(0.4)
+    prize = np.zeros(n)
+    prize[list(route)] = 1.0
+    assert VehiclePricer(inst, 0).duration(route) < 50.0
+    # best: all three targets (the others have no prize), charged once; the join may count a
+    # target on both halves (a relaxation), so it is only a bound
+    exact = VehiclePricer(inst, 0, ng_size=n, bidirectional=False).price(prize, 50.0, -1.0, cuts=cuts)
+    assert exact.ub == pytest.approx(2.6, abs=1e-9)
+    joined = VehiclePricer(inst, 0, ng_size=n).price(prize, 50.0, -1.0, cuts=cuts)
+    assert joined.ub >= 2.6 - 1e-9
+
+
+def test_columns_after_a_cut_get_their_coefficients() -> None:
+    before, after = Master(4, 2, [0, 0]), Master(4, 2, [0, 0])
+    routes = [(0, 1), (1, 2), (0, 2), (3,), (0, 1, 0, 2)]  # the walk has coefficient 2 in the cut
+    for route in routes:
+        before.add(0, route, 1.0, per_visit=True)
+    before.add_cut((0, 1, 2))
+    after.add_cut((0, 1, 2))
+    for route in routes:
+        after.add(0, route, 1.0, per_visit=True)
+    a, b = before.solve(), after.solve()
+    assert a.objective == pytest.approx(b.objective, abs=1e-9)
+    assert a.sigma == pytest.approx(b.sigma, abs=1e-9)
+    assert coefficient(routes[-1], (0, 1, 2)) == 2

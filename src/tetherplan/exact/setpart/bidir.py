@@ -56,7 +56,7 @@ def join_halves(
     par: np.ndarray,
     sigma: np.ndarray,
     budget: int,
-) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, bool]:
     """Best joins of processed forward labels (``time <= half``) with processed backward labels.
 
     Returns
@@ -65,6 +65,9 @@ def join_halves(
         The largest joined prize (``-inf`` when no pair fits).
     vals, fwd, bwd : ndarray
         For every forward label with a join above ``theta``: the joined prize and the two labels.
+    cut_short : bool
+        True when the ``budget`` of charged pairs ran out (``best`` is then a looser bound and some
+        improving pair may be missing, as under a label cap).
     """
     count = np.zeros(n + 1, dtype=np.int64)
     for q in range(proc_ids.shape[0]):
@@ -158,4 +161,4 @@ def join_halves(
                 fwd[n_out] = f
                 bwd[n_out] = arg
                 n_out += 1
-    return best, vals[:n_out], fwd[:n_out], bwd[:n_out]
+    return best, vals[:n_out], fwd[:n_out], bwd[:n_out], scanned >= budget and charged

@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -72,7 +72,7 @@ class Certificate:
         out["margin"] = self.margin
         if self.ng_sets is not None:
             out["ng_sets"] = [[list(s) for s in sets] for sets in self.ng_sets]
-        if self.cuts:
+        if self.cuts or self.sigma:
             out["cuts"] = [list(c) for c in self.cuts]
             out["sigma"] = list(self.sigma)
         return out
@@ -87,7 +87,7 @@ class Certificate:
             tuple(map(float, data["ub"])),
             float(data["margin"]),
             None if sets is None else tuple(tuple(tuple(map(int, s)) for s in vehicle) for vehicle in sets),
-            tuple((int(a), int(b), int(c)) for a, b, c in data.get("cuts", [])),
+            tuple(cast(tuple[int, int, int], tuple(int(i) for i in c)) for c in data.get("cuts", [])),
             tuple(map(float, data.get("sigma", []))),
         )
 

@@ -10,7 +10,6 @@ visit of ``S`` in the pricing (:mod:`.labeling`) and into ``sum sigma`` on the c
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -18,7 +17,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 MAX_CUTS = 62  # a label keeps its parities in one int64 bitmask
-_TRIPLES: dict[int, NDArray[np.int64]] = {}
 
 
 @dataclass(frozen=True)
@@ -77,17 +75,27 @@ def violated(
     """
     if limit <= 0 or n < 3 or not support:
         return []
-    if n not in _TRIPLES:
-        _TRIPLES[n] = np.array(list(itertools.combinations(range(n), 3)), dtype=np.int64)
-    triples = _TRIPLES[n]
     counts = np.zeros((len(support), n))
     for c, (route, _) in enumerate(support):
         np.add.at(counts[c], np.asarray(route, dtype=np.int64), 1.0)
     x = np.array([value for _, value in support])
-    lhs = np.zeros(len(triples))
-    for c in range(len(support)):  # one column at a time keeps memory at O(triples)
-        hit = counts[c][triples].sum(axis=1)
-        lhs += np.floor(hit / 2.0) * x[c]
+    # triples (a, b, c), a < b < c, one first target at a time: memory O(columns n^2), not O(n^3)
+    firsts, seconds, thirds, sides = [], [], [], []
+    for a in range(n - 2):
+        second, third = np.triu_indices(n - a - 1, k=1)
+        second, third = second + a + 1, third + a + 1
+        hit = counts[:, a, None] + counts[:, second] + counts[:, third]
+        lhs = x @ np.floor(hit / 2.0)
+        keep = np.flatnonzero(lhs > 1.0 + eps)
+        if keep.size:
+            firsts.append(np.full(keep.size, a))
+            seconds.append(second[keep])
+            thirds.append(third[keep])
+            sides.append(lhs[keep])
+    if not sides:
+        return []
+    triples = np.column_stack([np.concatenate(firsts), np.concatenate(seconds), np.concatenate(thirds)])
+    lhs = np.concatenate(sides)
     order = np.argsort(-lhs, kind="stable")
     out: list[tuple[int, int, int]] = []
     for q in order:

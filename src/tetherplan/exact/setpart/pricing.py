@@ -69,7 +69,8 @@ class Priced:
     exact : bool
         True when the call was exact (no per-node cap), so ``ub`` is valid.
     complete : bool
-        False when the label cap stopped an exact call (``ub`` is still valid, only weaker).
+        False when the label cap or the join's budget stopped an exact call (``ub`` is still valid,
+        only weaker, and improving routes may be missing).
     labels : int
         Labels created.
     """
@@ -220,7 +221,7 @@ class VehiclePricer:
         )
         walks = [_path(node, parent, int(i)) for i in close_ids[np.argsort(-close_prize, kind="stable")][:max_routes]]
         if self.bidirectional:
-            joined, vals, fwd, bwd = join_halves(
+            joined, vals, fwd, bwd, cut_short = join_halves(
                 self.cost,
                 node,
                 time,
@@ -237,6 +238,7 @@ class VehiclePricer:
                 int(join_budget),
             )
             ub = max(float(ub), float(joined))
+            complete = complete and not cut_short  # like a label cap: valid bound, columns may be missing
             for q in np.argsort(-vals, kind="stable")[:max_routes]:
                 back = _path(node, parent, int(bwd[q]))
                 walks.append(_path(node, parent, int(fwd[q])) + back[::-1])

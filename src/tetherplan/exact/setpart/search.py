@@ -125,7 +125,7 @@ class ColumnSearch:
         """Exact pricing of vehicle ``k`` (its ``ub`` bounds every route's prize), with a label cap
         that the time left can afford at the label rate measured so far: a capped call still
         returns a valid, weaker bound (:mod:`.labeling`), and the deadline is kept."""
-        base = self.label_cap or EXACT_LABEL_CAP
+        base = EXACT_LABEL_CAP if self.label_cap is None else self.label_cap
         cap = base
         left = self.deadline - time.perf_counter()
         if self.label_rate is not None and np.isfinite(left):
