@@ -11,7 +11,7 @@ import pytest
 
 from tetherplan.exact.mdtsp.brute import solve_brute
 from tetherplan.exact.setpart import Certificate, VehiclePricer, setpart_bound, verify_certificate
-from tetherplan.exact.setpart.cuts import RowCuts, coefficient, violated
+from tetherplan.exact.setpart.cuts import RowCuts, coefficient, memory_of, violated
 from tetherplan.exact.setpart.master import Master
 from tetherplan.instance import Instance
 
@@ -31,6 +31,18 @@ def test_coefficient_counts_second_visits() -> None:
     assert coefficient((0, 1, 2), (0, 1, 2)) == 1
     assert coefficient((0, 3), (0, 1, 2)) == 0
     assert coefficient((0, 1, 0, 1), (0, 1, 2)) == 2  # a walk counts per visit
+
+
+def test_a_limited_memory_forgets_outside_it() -> None:
+    assert coefficient((0, 5, 1), (0, 1, 2), (0, 1, 2)) == 0  # 5 is outside the memory
+    assert coefficient((0, 5, 1), (0, 1, 2), (0, 1, 2, 5)) == 1
+    assert coefficient((0, 5, 1), (0, 1, 2)) == 1  # no memory given: every target
+    assert coefficient((0, 1, 5, 2, 0), (0, 1, 2), (0, 1, 2)) == 2  # the pairs (0, 1) and (2, 0)
+    routes = [(0, 7, 1, 5, 2, 8, 0), (3, 2, 4, 6, 1)]
+    mem = memory_of((0, 1, 2), routes)
+    assert mem == (0, 1, 2, 4, 6, 7, 8)  # between the charged pairs, not between 1 and 2 of the first
+    for route in routes:
+        assert coefficient(route, (0, 1, 2), mem) == coefficient(route, (0, 1, 2))
 
 
 def test_violated_finds_the_fractional_triangle() -> None:
@@ -74,7 +86,9 @@ def test_charged_labeling_against_brute_force(seed: int) -> None:
     t = float(rng.uniform(2, 14))
     triples = list(itertools.combinations(range(n), 3))
     chosen = [triples[q] for q in rng.choice(len(triples), size=min(len(triples), 5), replace=False)]
-    cuts = RowCuts.of(n, chosen, rng.uniform(0, 0.8, len(chosen)))
+    # limited memories on some cuts: the cut's targets plus a random few (None: every target)
+    memories = [None if rng.uniform() < 0.4 else (*t, *rng.choice(n, size=2).tolist()) for t in chosen]
+    cuts = RowCuts.of(n, chosen, rng.uniform(0, 0.8, len(chosen)), memories)
     truth = _charged_best(VehiclePricer(inst, 0), prize, t, cuts)
     exact = VehiclePricer(inst, 0, ng_size=n, bidirectional=False).price(prize, t, -1.0, cuts=cuts)
     assert exact.complete

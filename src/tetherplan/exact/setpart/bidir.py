@@ -162,3 +162,128 @@ def join_halves(
                 bwd[n_out] = arg
                 n_out += 1
     return best, vals[:n_out], fwd[:n_out], bwd[:n_out], scanned >= budget and charged
+
+
+def group_by_parity(node: np.ndarray, par: np.ndarray, proc_ids: np.ndarray, n: int) -> tuple[np.ndarray, ...]:
+    """The processed labels sorted by (node, parities), in processing order within a group, for
+    :func:`join_charged`: labels, group starts, each group's parities, each node's first group."""
+    keys_node, keys_par = node[proc_ids], par[proc_ids]
+    order = np.lexsort((np.arange(len(proc_ids)), keys_par, keys_node))
+    s_lab = proc_ids[order]
+    sn, sp = keys_node[order], keys_par[order]
+    new = np.ones(len(s_lab), dtype=bool)
+    new[1:] = (sn[1:] != sn[:-1]) | (sp[1:] != sp[:-1])
+    g_start = np.append(np.flatnonzero(new), len(s_lab)).astype(np.int64)
+    g_node, g_par = sn[new], sp[new]
+    node_g = np.searchsorted(g_node, np.arange(n + 1)).astype(np.int64)
+    return s_lab.astype(np.int64), g_start, g_par.astype(np.int64), node_g
+
+
+@njit(cache=True)
+def join_charged(
+    cost: np.ndarray,
+    node: np.ndarray,
+    time: np.ndarray,
+    prize: np.ndarray,
+    mask: np.ndarray,
+    ng_pos: np.ndarray,
+    proc_ids: np.ndarray,
+    n: int,
+    half: float,
+    t_max: float,
+    theta: float,
+    par: np.ndarray,
+    sigma: np.ndarray,
+    budget: int,
+    s_lab: np.ndarray,
+    g_start: np.ndarray,
+    g_par: np.ndarray,
+    node_g: np.ndarray,
+) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, bool]:
+    """:func:`join_halves` under subset-row charges, the backward labels of a target grouped by
+    their parities (:func:`group_by_parity`): within a group the pair's charge is one number, so
+    each group's prefix maximum of prizes gives the best pair at once, as without charges."""
+    n_lab = s_lab.shape[0]
+    s_time = np.empty(n_lab)
+    s_pmax = np.empty(n_lab)
+    s_arg = np.empty(n_lab, dtype=np.int64)
+    n_grp = g_par.shape[0]
+    g_max = np.empty(n_grp)
+    for g in range(n_grp):
+        for pos in range(g_start[g], g_start[g + 1]):
+            lab = s_lab[pos]
+            s_time[pos] = time[lab]
+            if pos > g_start[g] and s_pmax[pos - 1] >= prize[lab]:
+                s_pmax[pos] = s_pmax[pos - 1]
+                s_arg[pos] = s_arg[pos - 1]
+            else:
+                s_pmax[pos] = prize[lab]
+                s_arg[pos] = lab
+        g_max[g] = s_pmax[g_start[g + 1] - 1]
+    best = -np.inf
+    vals = np.empty(proc_ids.shape[0])
+    fwd = np.empty(proc_ids.shape[0], dtype=np.int64)
+    bwd = np.empty(proc_ids.shape[0], dtype=np.int64)
+    n_out = 0
+    scanned = 0
+    cut_short = False
+    for q in range(proc_ids.shape[0]):
+        f = proc_ids[q]
+        if time[f] > half:
+            break  # processing order: every later label is longer
+        i = node[f]
+        pf = prize[f]
+        top = -np.inf
+        arg = -1
+        loose_top = -np.inf
+        for j in range(n):
+            if j == i:
+                continue
+            b = ng_pos[i, j]
+            if b >= 0 and (mask[f] >> b) & 1:
+                continue  # j is in the forward half's memory
+            rem = t_max - time[f] - cost[i, j]
+            c = ng_pos[j, i]  # the backward half must not remember i
+            for g in range(node_g[j], node_g[j + 1]):
+                ch = cut_charge(par[f] & g_par[g], sigma)
+                if pf + g_max[g] - ch <= top:
+                    continue
+                lo = g_start[g]
+                hi = g_start[g + 1]
+                if s_time[lo] > rem:
+                    continue
+                while hi - lo > 1:  # the last index with s_time <= rem
+                    mid = (lo + hi) // 2
+                    if s_time[mid] <= rem:
+                        lo = mid
+                    else:
+                        hi = mid
+                if c < 0 or not (mask[s_arg[lo]] >> c) & 1:
+                    if pf + s_pmax[lo] - ch > top:
+                        top = pf + s_pmax[lo] - ch
+                        arg = s_arg[lo]
+                    continue
+                idx = lo
+                while idx >= g_start[g] and pf + s_pmax[idx] - ch > top:
+                    if scanned >= budget:  # the rest only as a bound
+                        cut_short = True
+                        if pf + s_pmax[idx] - ch > loose_top:
+                            loose_top = pf + s_pmax[idx] - ch
+                        break
+                    scanned += 1
+                    lab = s_lab[idx]
+                    if not (mask[lab] >> c) & 1 and pf + prize[lab] - ch > top:
+                        top = pf + prize[lab] - ch
+                        arg = lab
+                    idx -= 1
+        if loose_top > best:
+            best = loose_top
+        if arg >= 0:
+            if top > best:
+                best = top
+            if top > theta:
+                vals[n_out] = top
+                fwd[n_out] = f
+                bwd[n_out] = arg
+                n_out += 1
+    return best, vals[:n_out], fwd[:n_out], bwd[:n_out], cut_short

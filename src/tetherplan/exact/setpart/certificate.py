@@ -53,9 +53,10 @@ class Certificate:
         Per vehicle, the ng-neighbourhoods the bounds were computed with (grown by the decremental
         state-space relaxation); None: the ``ng_size`` nearest targets.  Any neighbourhoods that
         contain their own target give valid bounds, so a checker may use these.
-    cuts, sigma : tuple
-        Subset-row cuts (triples of targets, :mod:`.cuts`) and their charges ``>= 0``, under
-        which the bounds ``ub`` were computed; empty without cuts.
+    cuts, sigma, memories : tuple
+        Subset-row cuts (triples of targets, :mod:`.cuts`), their charges ``>= 0`` and their
+        memories (empty: every target), under which the bounds ``ub`` were computed; empty
+        without cuts.
     """
 
     makespan: float
@@ -65,6 +66,7 @@ class Certificate:
     ng_sets: tuple[tuple[tuple[int, ...], ...], ...] | None = None
     cuts: tuple[tuple[int, int, int], ...] = ()
     sigma: tuple[float, ...] = ()
+    memories: tuple[tuple[int, ...], ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able form."""
@@ -75,6 +77,8 @@ class Certificate:
         if self.cuts or self.sigma:
             out["cuts"] = [list(c) for c in self.cuts]
             out["sigma"] = list(self.sigma)
+        if self.memories:
+            out["memories"] = [list(mem) for mem in self.memories]
         return out
 
     @classmethod
@@ -89,6 +93,7 @@ class Certificate:
             None if sets is None else tuple(tuple(tuple(map(int, s)) for s in vehicle) for vehicle in sets),
             tuple(cast(tuple[int, int, int], tuple(int(i) for i in c)) for c in data.get("cuts", [])),
             tuple(map(float, data.get("sigma", []))),
+            tuple(tuple(int(i) for i in mem) for mem in data.get("memories", [])),
         )
 
 
@@ -139,7 +144,11 @@ def verify_certificate(instance: Instance, cert: Certificate, *, ng_size: int = 
         return False
     if any(len(set(c)) != 3 or not all(0 <= i < instance.n for i in c) for c in cert.cuts):
         return False
-    cuts = RowCuts.of(instance.n, cert.cuts, cert.sigma)
+    if cert.memories and (
+        len(cert.memories) != len(cert.cuts) or any(not all(0 <= i < instance.n for i in mem) for mem in cert.memories)
+    ):
+        return False
+    cuts = RowCuts.of(instance.n, cert.cuts, cert.sigma, cert.memories)
     if cert.ng_sets is None:
         pricers = [VehiclePricer(instance, k, ng_size) for k in range(instance.m)]
     else:

@@ -6,6 +6,14 @@ For targets ``S = {a, b, c}`` every plan satisfies ``sum_r floor(v_S(r) / 2) x_r
 In the phase-1 master such a row's dual ``-sigma <= 0`` turns into a charge ``sigma`` per second
 visit of ``S`` in the pricing (:mod:`.labeling`) and into ``sum sigma`` on the certificate's side
 (:mod:`.certificate`).
+
+Limited memory (Pecin, Pessoa, Poggi & Uchoa, Math. Prog. Comp. 9(1), 2017): a cut may carry a
+memory ``M`` containing ``S``; a route forgets its odd visit to ``S`` when it visits a target
+outside ``M``, so its coefficient counts the pairs of visits to ``S`` with only targets of ``M``
+between them.  That is at most ``floor(v_S(r) / 2)``, so the cut stays valid, and a label keeps
+an odd parity only while it stays near ``S``, which keeps dominance strong.  The separation
+picks for ``M`` the targets between the charged pairs of visits of the support's routes, so the
+cut's violation by the current solution is unchanged.
 """
 
 from __future__ import annotations
@@ -26,16 +34,28 @@ class RowCuts:
     n: int
     triples: tuple[tuple[int, int, int], ...]
     sigma: NDArray[np.float64]
+    memories: tuple[tuple[int, ...] | None, ...] = ()  # per cut, its memory (None or absent: all targets)
     vcuts: NDArray[np.int64] = field(init=False, repr=False, compare=False)
+    vmem: NDArray[np.int64] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if len(self.triples) > MAX_CUTS or len(self.sigma) != max(1, len(self.triples)):
             raise ValueError("RowCuts: at most MAX_CUTS cuts, one charge each")
+        if self.memories and len(self.memories) != len(self.triples):
+            raise ValueError("RowCuts: one memory per cut")
         vcuts = np.zeros(self.n, dtype=np.int64)
+        vmem = np.zeros(self.n, dtype=np.int64)  # bit c of vmem[v]: v in the memory of cut c
         for c, triple in enumerate(self.triples):
+            bit = np.int64(1) << c
             for i in triple:
-                vcuts[i] |= np.int64(1) << c
+                vcuts[i] |= bit
+            memory = self.memories[c] if self.memories else None
+            if memory is None:
+                vmem |= bit
+            else:
+                vmem[list({*memory, *triple})] |= bit
         object.__setattr__(self, "vcuts", vcuts)
+        object.__setattr__(self, "vmem", vmem)
 
     @classmethod
     def none(cls, n: int) -> RowCuts:
@@ -43,23 +63,58 @@ class RowCuts:
         return cls(n, (), np.zeros(1))
 
     @classmethod
-    def of(cls, n: int, triples: Sequence[Sequence[int]], sigma: ArrayLike) -> RowCuts:
-        """Cuts with charges, negative or tiny charges read as 0."""
+    def of(
+        cls,
+        n: int,
+        triples: Sequence[Sequence[int]],
+        sigma: ArrayLike,
+        memories: Sequence[Sequence[int] | None] = (),
+    ) -> RowCuts:
+        """Cuts with charges (negative ones read as 0) and, optionally, memories."""
         if not triples:
             return cls.none(n)
         charge = np.maximum(np.asarray(sigma, dtype=np.float64), 0.0)
-        return cls(n, tuple((int(a), int(b), int(c)) for a, b, c in triples), charge)
+        mems = tuple(None if mem is None else tuple(int(i) for i in mem) for mem in memories)
+        return cls(n, tuple((int(a), int(b), int(c)) for a, b, c in triples), charge, mems)
 
     def charge(self, route: Sequence[int]) -> float:
-        """``sum_c sigma[c] floor(v_c(route) / 2)``."""
+        """``sum_c sigma[c] * coefficient(route, cut c)``."""
         if not self.triples:
             return 0.0
-        return float(sum(s * coefficient(route, t) for t, s in zip(self.triples, self.sigma, strict=False)))
+        mems = self.memories or (None,) * len(self.triples)
+        return float(
+            sum(s * coefficient(route, t, mem) for t, s, mem in zip(self.triples, self.sigma, mems, strict=False))
+        )
 
 
-def coefficient(route: Sequence[int], triple: Sequence[int]) -> int:
-    """``floor(visits of route to the triple / 2)``, the route's coefficient in the cut."""
-    return sum(1 for i in route if i in triple) // 2
+def coefficient(route: Sequence[int], triple: Sequence[int], memory: Sequence[int] | None = None) -> int:
+    """The route's coefficient in the cut: pairs of visits to ``triple`` with only targets of
+    ``memory`` between them (``memory`` None: ``floor(visits / 2)``)."""
+    keep = None if memory is None else {*memory, *triple}
+    count, odd = 0, False
+    for i in route:
+        if i in triple:
+            count += odd
+            odd = not odd
+        elif keep is not None and i not in keep:
+            odd = False  # the route forgets its odd visit
+    return count
+
+
+def memory_of(triple: Sequence[int], routes: Sequence[Sequence[int]]) -> tuple[int, ...]:
+    """The least memory keeping each route's coefficient: the targets between its charged pairs
+    of visits to ``triple`` (the first and second, the third and fourth, ...)."""
+    mem = set(triple)
+    for route in routes:
+        start = None
+        for pos, i in enumerate(route):
+            if i in triple:
+                if start is None:
+                    start = pos
+                else:
+                    mem.update(route[start + 1 : pos])
+                    start = None
+    return tuple(sorted(mem))
 
 
 def violated(

@@ -17,7 +17,9 @@ Subset-row cuts (:mod:`.cuts`; Jepsen, Petersen, Spoorendonk & Pisinger, Oper. R
 2008).  Cut ``c`` over three targets charges ``sigma[c] >= 0`` for every second visit of its
 targets: a label keeps the parity of its visits per cut (bitmask ``par``; ``vcuts[v]`` the cuts
 holding ``v``), and extending to ``v`` pays ``sigma[c]`` for each cut with ``par`` and ``vcuts[v]``
-both set.  The completion bound ignores the charges (an upper bound still).  Dominance compares
+both set; a cut whose memory (:mod:`.cuts`) does not hold ``v`` forgets its parity.  Starting
+from an odd parity charges a continuation at most once more per cut than starting from an even
+one, and never less.  The completion bound ignores the charges (an upper bound still).  Dominance compares
 ``p_1 - sum_{c in par_1} sigma[c] >= p_2``: any completion ``e`` charges ``L_1 + e`` at most
 ``sum_{c in par_1} sigma[c]`` more than ``e`` alone and ``L_2 + e`` no less than ``e`` alone, so
 ``L_1 + e`` is worth at least ``L_2 + e`` (the ``best`` table stores that charged value).  Without
@@ -132,6 +134,7 @@ def label_routes(
     half: float,
     vcuts: np.ndarray,
     sigma: np.ndarray,
+    vmem: np.ndarray,
 ) -> tuple[
     np.ndarray,
     np.ndarray,
@@ -292,7 +295,7 @@ def label_routes(
             lab_time[n_lab] = t2
             lab_prize[n_lab] = p2
             lab_mask[n_lab] = m2
-            lab_par[n_lab] = par ^ vcuts[v]
+            lab_par[n_lab] = (par & vmem[v]) ^ vcuts[v]  # outside a cut's memory its parity is forgotten
             lab_bound[n_lab] = bound
             _heap_push(heap_keys, heap_ids, heap_size, t2, n_lab)
             heap_size += 1

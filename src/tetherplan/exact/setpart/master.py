@@ -112,6 +112,7 @@ class Master:
         self._flat_col: list[int] = []  # (column, target) incidence, flattened, for restrict()
         self._flat_target: list[int] = []
         self.cuts: list[tuple[int, int, int]] = []  # subset-row cuts, rows n + m + c
+        self.cut_memory: list[tuple[int, ...] | None] = []  # their memories (None: all targets)
         self.limit = inf
         self.allow: NDArray[np.bool_] | None = None
 
@@ -146,7 +147,7 @@ class Master:
         rows = np.append(targets, np.int32(self.n + k)).astype(np.int32)
         values = np.append((visits if per_visit else np.minimum(visits, 1)).astype(float), 1.0)
         for c, triple in enumerate(self.cuts):  # its coefficients in the subset-row cuts so far
-            if a := coefficient(route, triple):
+            if a := coefficient(route, triple, self.cut_memory[c]):
                 rows = np.append(rows, np.int32(self.n + self.m + c))
                 values = np.append(values, float(a))
         on = duration <= self.limit and (self.allow is None or bool(self.allow[k, targets].all()))
@@ -181,14 +182,16 @@ class Master:
             for c in change:
                 self.active[int(c)] = bool(want[c])
 
-    def add_cut(self, triple: tuple[int, int, int]) -> None:
+    def add_cut(self, triple: tuple[int, int, int], memory: tuple[int, ...] | None = None) -> None:
         """Add the subset-row cut ``sum_r floor(v_S(r) / 2) x_r <= 1`` over ``triple`` (:mod:`.cuts`),
         valid for every plan at every ``T``, so it stays for the later trials."""
-        cols = [c for c, route in enumerate(self.routes) if coefficient(route, triple)]
+        coef = [coefficient(route, triple, memory) for route in self.routes]
+        cols = [c for c, a in enumerate(coef) if a]
         idx = (np.asarray(cols, dtype=np.int64) + self.n).astype(np.int32)
-        vals = np.array([float(coefficient(self.routes[c], triple)) for c in cols])
+        vals = np.array([float(coef[c]) for c in cols])
         self.h.addRow(-highspy.kHighsInf, 1.0, len(idx), idx, vals)
         self.cuts.append(triple)
+        self.cut_memory.append(memory)
 
     def drop_walks(self) -> int:
         """Switch off every active column that revisits a target (an ng-walk) until it is priced again

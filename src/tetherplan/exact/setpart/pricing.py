@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...instance import Instance
-from .bidir import JOIN_BUDGET, join_halves
+from .bidir import JOIN_BUDGET, group_by_parity, join_charged, join_halves
 from .completion import MAX_NG, completion_tables, ng_neighbourhoods, ng_tables
 from .cuts import RowCuts
 from .labeling import label_routes
@@ -217,26 +217,47 @@ class VehiclePricer:
                 float(half),
                 rows.vcuts,
                 rows.sigma,
+                rows.vmem,
             )
         )
         walks = [_path(node, parent, int(i)) for i in close_ids[np.argsort(-close_prize, kind="stable")][:max_routes]]
         if self.bidirectional:
-            joined, vals, fwd, bwd, cut_short = join_halves(
-                self.cost,
-                node,
-                time,
-                lab_prize,
-                lab_mask,
-                self.ng_pos,
-                proc_ids,
-                len(gain),
-                half,
-                t_max,
-                float(theta),
-                par,
-                rows.sigma,
-                int(join_budget),
-            )
+            if bool(np.any(rows.sigma > 0.0)):  # charged: pairs grouped by the backward labels' parities
+                groups = group_by_parity(node, par, proc_ids, len(gain))
+                joined, vals, fwd, bwd, cut_short = join_charged(
+                    self.cost,
+                    node,
+                    time,
+                    lab_prize,
+                    lab_mask,
+                    self.ng_pos,
+                    proc_ids,
+                    len(gain),
+                    half,
+                    t_max,
+                    float(theta),
+                    par,
+                    rows.sigma,
+                    int(join_budget),
+                    *groups,
+                )
+            else:
+                joined, vals, fwd, bwd, cut_short = join_halves(
+                    self.cost,
+                    node,
+                    time,
+                    lab_prize,
+                    lab_mask,
+                    self.ng_pos,
+                    proc_ids,
+                    len(gain),
+                    half,
+                    t_max,
+                    float(theta),
+                    par,
+                    rows.sigma,
+                    int(join_budget),
+                )
             ub = max(float(ub), float(joined))
             complete = complete and not cut_short  # like a label cap: valid bound, columns may be missing
             for q in np.argsort(-vals, kind="stable")[:max_routes]:

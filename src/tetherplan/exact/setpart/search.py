@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from ...errors import TetherplanError
 from ...instance import Instance
 from .certificate import Certificate, certificate_margin, required_margin
-from .cuts import MAX_CUTS, RowCuts, violated
+from .cuts import MAX_CUTS, RowCuts, memory_of, violated
 from .master import Master, MasterSolution
 from .pricing import DEFAULT_NG_SIZE, EXACT_LABEL_CAP, Priced, VehiclePricer, feasible_limit, twin_of
 from .result import SetPartBound, Trial
@@ -198,8 +198,8 @@ class ColumnSearch:
                 if self.use_cuts and room > 0:
                     support = [(route, x) for _, route, x in sol.support]
                     found = violated(support, self.instance.n, set(self.master.cuts), min(room, CUTS_PER_ROUND))
-                    for triple in found:
-                        self.master.add_cut(triple)
+                    for triple in found:  # limited memory: what the support's charged pairs pass through
+                        self.master.add_cut(triple, memory_of(triple, [route for route, _ in support]))
                     if found:
                         continue
                 # feasible with walks in the support: once per trial, drop the walks and let the
@@ -212,7 +212,7 @@ class ColumnSearch:
                 return Trial(t, "feasible", phase1, count), None
             pi = np.clip(sol.pi, 0.0, 1.0)
             mu = np.minimum(sol.mu, 0.0)
-            self.rows = RowCuts.of(self.instance.n, self.master.cuts, sol.sigma)
+            self.rows = RowCuts.of(self.instance.n, self.master.cuts, sol.sigma, self.master.cut_memory)
             prizes = [pi if allow is None else np.where(allow[k], pi, 0.0) for k in range(m)]
             added = 0
             heuristic = self.price_all(
@@ -232,12 +232,15 @@ class ColumnSearch:
             priced = self.price_all(prizes, thresholds, lambda k, prize, theta: self.exact_price(k, prize, t, theta))
             ubs = [res.ub for res in priced]
             charges = tuple(float(x) for x in self.rows.sigma[: len(self.rows.triples)])
+            memories = tuple(tuple(range(self.instance.n)) if mem is None else mem for mem in self.rows.memories)
             margin = certificate_margin(pi, ubs, charges)
             if margin > required_margin(pi):
                 if allow is not None:  # a node's proof: its bounds hold for the node's routes only
                     return Trial(t, "infeasible", phase1, count), None
                 sets = tuple(p.neighbourhoods() for p in self.pricers)
-                cert = Certificate(t, tuple(float(x) for x in pi), tuple(ubs), margin, sets, self.rows.triples, charges)
+                cert = Certificate(
+                    t, tuple(float(x) for x in pi), tuple(ubs), margin, sets, self.rows.triples, charges, memories
+                )
                 return Trial(t, "infeasible", phase1, count), cert
             for k, res in enumerate(priced):
                 added += self.add_priced(k, res, mu[k])
