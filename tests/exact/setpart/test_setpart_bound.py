@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from setpart_cases import long_routes, mixed
 
 from tetherplan.errors import TetherplanError
 from tetherplan.exact.setpart import round_trip, setpart_bound, verify_certificate
@@ -17,16 +18,6 @@ try:  # the exact oracles moved to tetherplan.exact.mdtsp
     from tetherplan.exact.mdtsp.brute import solve_brute
 except ImportError:  # pragma: no cover - older tree
     from tetherplan.exact.brute import solve_brute  # type: ignore[no-redef]
-
-
-def _mixed(n: int, m: int, seed: int) -> Instance:
-    rng = np.random.default_rng(seed)
-    return Instance(
-        rng.uniform(0, 3, (m, 3)),
-        rng.uniform(0, 3, (n, 3)),
-        speed=rng.uniform(0.5, 2.0, m),
-        service_time=rng.uniform(0, 1, n),
-    )
 
 
 def test_one_target_is_the_round_trip() -> None:
@@ -56,7 +47,7 @@ def test_upper_below_lower_is_refused() -> None:
 @pytest.mark.parametrize("seed", range(8))
 def test_bound_below_brute_force(seed: int, dssr: bool) -> None:
     rng = np.random.default_rng(100 + seed)
-    inst = _mixed(int(rng.integers(3, 8)), int(rng.integers(2, 4)), seed)
+    inst = mixed(int(rng.integers(3, 8)), int(rng.integers(2, 4)), seed)
     opt = solve_brute(inst).makespan
     b = setpart_bound(inst, time_limit=20.0, dssr=dssr)
     assert b.value <= opt * (1 + 1e-9) + 1e-9
@@ -70,12 +61,12 @@ def test_bound_below_brute_force(seed: int, dssr: bool) -> None:
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.integers(2, 6), st.integers(1, 3), st.integers(0, 10_000))
 def test_property_bound_is_valid(n: int, m: int, seed: int) -> None:
-    inst = _mixed(n, m, seed)
+    inst = mixed(n, m, seed)
     assert setpart_bound(inst, time_limit=20.0).value <= solve_brute(inst).makespan * (1 + 1e-9) + 1e-9
 
 
 def test_tiny_time_limit_returns_a_valid_bound() -> None:
-    inst = _mixed(8, 3, 7)
+    inst = mixed(8, 3, 7)
     b = setpart_bound(inst, time_limit=0.0)
     assert b.status == "time_limit"
     assert b.value == pytest.approx(round_trip(inst))
@@ -84,7 +75,7 @@ def test_tiny_time_limit_returns_a_valid_bound() -> None:
 
 
 def test_lower_passed_in_is_a_floor_and_output_is_json() -> None:
-    inst = _mixed(6, 2, 3)
+    inst = mixed(6, 2, 3)
     b = setpart_bound(inst, lower=0.0, time_limit=20.0)
     assert b.lower_start == pytest.approx(round_trip(inst))  # never below the round trip
     data = json.loads(json.dumps(b.to_dict(certificate=True)))
@@ -139,7 +130,7 @@ def test_twins_priced_once_give_the_bound_of_separate_pricing(
 def test_a_label_cap_closing_the_interval_is_not_convergence(monkeypatch: pytest.MonkeyPatch) -> None:
     import tetherplan.exact.setpart.search as search_module
 
-    inst = _mixed(12, 2, 5)
+    inst = mixed(12, 2, 5)
     monkeypatch.setattr(search_module, "EXACT_LABEL_CAP", 30)  # every exact pricing call stops early
     b = setpart_bound(inst, time_limit=60.0)
     assert any(t.outcome == "unproven" for t in b.trials)
@@ -160,9 +151,7 @@ def test_rechecking_walks_keeps_the_bound_valid(monkeypatch: pytest.MonkeyPatch)
         return drops[-1]
 
     monkeypatch.setattr(Master, "drop_walks", counted)
-    for seed in range(6):
-        rng = np.random.default_rng(300 + seed)
-        inst = _mixed(int(rng.integers(7, 11)), 2, seed)  # long routes: walks reach the support
+    for inst in long_routes(6, 300):  # long routes: walks reach the support
         opt = solve_brute(inst).makespan
         b = setpart_bound(inst, time_limit=30.0, recheck_walks=True)
         assert b.value <= opt * (1 + 1e-9) + 1e-9

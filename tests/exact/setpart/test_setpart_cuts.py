@@ -8,22 +8,13 @@ import json
 
 import numpy as np
 import pytest
+from setpart_cases import long_routes, mixed
 
 from tetherplan.exact.mdtsp.brute import solve_brute
 from tetherplan.exact.setpart import Certificate, VehiclePricer, setpart_bound, verify_certificate
 from tetherplan.exact.setpart.cuts import RowCuts, coefficient, memory_of, violated
 from tetherplan.exact.setpart.master import Master
 from tetherplan.instance import Instance
-
-
-def _instance(n: int, m: int, seed: int) -> Instance:
-    rng = np.random.default_rng(seed)
-    return Instance(
-        rng.uniform(0, 3, (m, 3)),
-        rng.uniform(0, 3, (n, 3)),
-        speed=rng.uniform(0.5, 2.0, m),
-        service_time=rng.uniform(0, 1, n),
-    )
 
 
 def test_coefficient_counts_second_visits() -> None:
@@ -77,17 +68,21 @@ def _charged_best(pricer: VehiclePricer, prize: np.ndarray, t: float, cuts: RowC
     return best
 
 
-@pytest.mark.parametrize("seed", range(16))
-def test_charged_labeling_against_brute_force(seed: int) -> None:
+def _pricing_case(seed: int) -> tuple[np.random.Generator, Instance, np.ndarray, float]:
+    """One vehicle, 3-7 targets, prizes in [0, 1], a makespan in [2, 14] (and the generator, for more)."""
     rng = np.random.default_rng(seed)
     n = int(rng.integers(3, 8))
-    inst = _instance(n, 1, seed)
-    prize = rng.uniform(0, 1, n)
-    t = float(rng.uniform(2, 14))
+    return rng, mixed(n, 1, seed), rng.uniform(0, 1, n), float(rng.uniform(2, 14))
+
+
+@pytest.mark.parametrize("seed", range(16))
+def test_charged_labeling_against_brute_force(seed: int) -> None:
+    rng, inst, prize, t = _pricing_case(seed)
+    n = inst.n
     triples = list(itertools.combinations(range(n), 3))
     chosen = [triples[q] for q in rng.choice(len(triples), size=min(len(triples), 5), replace=False)]
     # limited memories on some cuts: the cut's targets plus a random few (None: every target)
-    memories = [None if rng.uniform() < 0.4 else (*t, *rng.choice(n, size=2).tolist()) for t in chosen]
+    memories = [None if rng.uniform() < 0.4 else (*tri, *rng.choice(n, size=2).tolist()) for tri in chosen]
     cuts = RowCuts.of(n, chosen, rng.uniform(0, 0.8, len(chosen)), memories)
     truth = _charged_best(VehiclePricer(inst, 0), prize, t, cuts)
     exact = VehiclePricer(inst, 0, ng_size=n, bidirectional=False).price(prize, t, -1.0, cuts=cuts)
@@ -106,9 +101,7 @@ def test_charged_labeling_against_brute_force(seed: int) -> None:
 
 def test_subset_rows_keep_the_bound_valid_and_enter_the_proofs() -> None:
     with_cuts = needed = 0
-    for seed in range(8):
-        rng = np.random.default_rng(500 + seed)
-        inst = _instance(int(rng.integers(7, 11)), 2, seed)
+    for inst in long_routes(8, 500):
         opt = solve_brute(inst).makespan
         b = setpart_bound(inst, time_limit=30.0, subset_rows=True)
         assert b.value <= opt * (1 + 1e-9) + 1e-9
@@ -123,9 +116,7 @@ def test_subset_rows_keep_the_bound_valid_and_enter_the_proofs() -> None:
 
 
 def test_a_certificate_with_malformed_cuts_is_refused() -> None:
-    for seed in range(8):
-        rng = np.random.default_rng(500 + seed)
-        inst = _instance(int(rng.integers(7, 11)), 2, seed)
+    for inst in long_routes(8, 500):
         cert = setpart_bound(inst, time_limit=30.0, subset_rows=True).certificate
         if cert is not None and cert.cuts:
             break
@@ -146,11 +137,8 @@ def test_a_certificate_with_malformed_cuts_is_refused() -> None:
 def test_charges_lower_the_bidirectional_bound_and_a_short_join_says_so() -> None:
     lower = 0
     for seed in range(16):
-        rng = np.random.default_rng(seed)
-        n = int(rng.integers(3, 8))
-        inst = _instance(n, 1, seed)
-        prize = rng.uniform(0, 1, n)
-        t = float(rng.uniform(2, 14))
+        _, inst, prize, t = _pricing_case(seed)
+        n = inst.n
         triples = list(itertools.combinations(range(n), 3))
         cuts = RowCuts.of(n, triples[:5], np.full(min(5, len(triples)), 0.5))
         pricer = VehiclePricer(inst, 0, ng_size=n)
@@ -168,7 +156,7 @@ def test_charges_lower_the_bidirectional_bound_and_a_short_join_says_so() -> Non
 def test_the_last_parity_bit_is_charged() -> None:
     # 62 cuts, only the last charged: the route through its three targets pays once
     n = 9
-    inst = _instance(n, 1, 3)
+    inst = mixed(n, 1, 3)
     triples = list(itertools.combinations(range(n), 3))[:62]
     sigma = np.zeros(62)
     sigma[61] = 0.4

@@ -38,130 +38,34 @@ from numba import njit
 from .labeling import cut_charge
 
 JOIN_BUDGET = 100_000_000  # charged pairs scanned per call; beyond, the rest count as a bound
+NO_BUDGET = 1 << 62  # uncharged joins scan as far as they need
 
 
 @njit(cache=True)
-def join_halves(
-    cost: np.ndarray,
-    node: np.ndarray,
-    time: np.ndarray,
-    prize: np.ndarray,
-    mask: np.ndarray,
-    ng_pos: np.ndarray,
-    proc_ids: np.ndarray,
-    n: int,
-    half: float,
-    t_max: float,
-    theta: float,
-    par: np.ndarray,
-    sigma: np.ndarray,
-    budget: int,
-) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, bool]:
-    """Best joins of processed forward labels (``time <= half``) with processed backward labels.
-
-    Returns
-    -------
-    best : float
-        The largest joined prize (``-inf`` when no pair fits).
-    vals, fwd, bwd : ndarray
-        For every forward label with a join above ``theta``: the joined prize and the two labels.
-    cut_short : bool
-        True when the ``budget`` of charged pairs ran out (``best`` is then a looser bound and some
-        improving pair may be missing, as under a label cap).
-    """
-    count = np.zeros(n + 1, dtype=np.int64)
-    for q in range(proc_ids.shape[0]):
-        count[node[proc_ids[q]] + 1] += 1
-    start = np.cumsum(count)  # start[j] .. start[j + 1]: processed labels at j, by time
-    fill = start[:-1].copy()
-    s_time = np.empty(proc_ids.shape[0])
-    s_pmax = np.empty(proc_ids.shape[0])
-    s_arg = np.empty(proc_ids.shape[0], dtype=np.int64)
-    s_lab = np.empty(proc_ids.shape[0], dtype=np.int64)
-    for q in range(proc_ids.shape[0]):  # processing order is non-decreasing in time
-        lab = proc_ids[q]
-        j = node[lab]
-        pos = fill[j]
-        fill[j] += 1
-        s_time[pos] = time[lab]
-        s_lab[pos] = lab
-        if pos > start[j] and s_pmax[pos - 1] >= prize[lab]:
-            s_pmax[pos] = s_pmax[pos - 1]
-            s_arg[pos] = s_arg[pos - 1]
-        else:
-            s_pmax[pos] = prize[lab]
-            s_arg[pos] = lab
-    node_max = np.full(n, -np.inf)
-    for j in range(n):
-        if start[j + 1] > start[j]:
-            node_max[j] = s_pmax[start[j + 1] - 1]
-    charged = False  # subset-row charges: a pair pays sigma_c where both halves' parities are odd
-    for c in range(sigma.shape[0]):
-        charged |= sigma[c] > 0.0
-    scanned = 0  # charged pairs scanned, up to ``budget``
-    best = -np.inf
-    vals = np.empty(proc_ids.shape[0])
-    fwd = np.empty(proc_ids.shape[0], dtype=np.int64)
-    bwd = np.empty(proc_ids.shape[0], dtype=np.int64)
-    n_out = 0
-    for q in range(proc_ids.shape[0]):
-        f = proc_ids[q]
-        if time[f] > half:
-            break  # processing order: every later label is longer
-        i = node[f]
-        pf = prize[f]
-        top = -np.inf
-        arg = -1
-        loose_top = -np.inf  # bounds of scans cut short (budget): valid for ub, no pair behind them
-        for j in range(n):
-            if j == i or pf + node_max[j] <= top:
-                continue
-            b = ng_pos[i, j]
-            if b >= 0 and (mask[f] >> b) & 1:
-                continue  # j is in the forward half's memory: not the split of an elementary route
-            lo = start[j]
-            hi = start[j + 1]
-            rem = t_max - time[f] - cost[i, j]
-            if hi == lo or s_time[lo] > rem:
-                continue
-            while hi - lo > 1:  # s_time[lo] <= rem; find the last such index
-                mid = (lo + hi) // 2
-                if s_time[mid] <= rem:
-                    lo = mid
-                else:
-                    hi = mid
-            first = start[j]
-            c = ng_pos[j, i]  # the backward half must not remember i either
-            if not charged and (c < 0 or not (mask[s_arg[lo]] >> c) & 1):
-                if pf + s_pmax[lo] > top:
-                    top = pf + s_pmax[lo]
-                    arg = s_arg[lo]
-                continue
-            idx = lo
-            while idx >= first and pf + s_pmax[idx] > top:  # s_pmax bounds every earlier label
-                if charged and scanned >= budget:  # the rest only as a bound: none is worth more
-                    if pf + s_pmax[idx] > loose_top:
-                        loose_top = pf + s_pmax[idx]
-                    break
-                scanned += 1
-                lab = s_lab[idx]
-                if c < 0 or not (mask[lab] >> c) & 1:
-                    val = pf + prize[lab] - cut_charge(par[f] & par[lab], sigma) if charged else pf + prize[lab]
-                    if val > top:
-                        top = val
-                        arg = lab
-                idx -= 1
-        if loose_top > best:
-            best = loose_top
-        if arg >= 0:
-            if top > best:
-                best = top
-            if top > theta:
-                vals[n_out] = top
-                fwd[n_out] = f
-                bwd[n_out] = arg
-                n_out += 1
-    return best, vals[:n_out], fwd[:n_out], bwd[:n_out], scanned >= budget and charged
+def _prefix_max(
+    s_lab: np.ndarray, g_start: np.ndarray, time: np.ndarray, prize: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per group ``g_start[g] .. g_start[g + 1]`` of labels ``s_lab`` (in time order): their times,
+    the running maximum of their prizes and its label, and each group's maximum (``-inf`` if empty)."""
+    n_lab = s_lab.shape[0]
+    s_time = np.empty(n_lab)
+    s_pmax = np.empty(n_lab)
+    s_arg = np.empty(n_lab, dtype=np.int64)
+    n_grp = g_start.shape[0] - 1
+    g_max = np.full(n_grp, -np.inf)
+    for g in range(n_grp):
+        for pos in range(g_start[g], g_start[g + 1]):
+            lab = s_lab[pos]
+            s_time[pos] = time[lab]
+            if pos > g_start[g] and s_pmax[pos - 1] >= prize[lab]:
+                s_pmax[pos] = s_pmax[pos - 1]
+                s_arg[pos] = s_arg[pos - 1]
+            else:
+                s_pmax[pos] = prize[lab]
+                s_arg[pos] = lab
+        if g_start[g + 1] > g_start[g]:
+            g_max[g] = s_pmax[g_start[g + 1] - 1]
+    return s_time, s_pmax, s_arg, g_max
 
 
 def group_by_parity(node: np.ndarray, par: np.ndarray, proc_ids: np.ndarray, n: int) -> tuple[np.ndarray, ...]:
@@ -203,23 +107,7 @@ def join_charged(
     """:func:`join_halves` under subset-row charges, the backward labels of a target grouped by
     their parities (:func:`group_by_parity`): within a group the pair's charge is one number, so
     each group's prefix maximum of prizes gives the best pair at once, as without charges."""
-    n_lab = s_lab.shape[0]
-    s_time = np.empty(n_lab)
-    s_pmax = np.empty(n_lab)
-    s_arg = np.empty(n_lab, dtype=np.int64)
-    n_grp = g_par.shape[0]
-    g_max = np.empty(n_grp)
-    for g in range(n_grp):
-        for pos in range(g_start[g], g_start[g + 1]):
-            lab = s_lab[pos]
-            s_time[pos] = time[lab]
-            if pos > g_start[g] and s_pmax[pos - 1] >= prize[lab]:
-                s_pmax[pos] = s_pmax[pos - 1]
-                s_arg[pos] = s_arg[pos - 1]
-            else:
-                s_pmax[pos] = prize[lab]
-                s_arg[pos] = lab
-        g_max[g] = s_pmax[g_start[g + 1] - 1]
+    s_time, s_pmax, s_arg, g_max = _prefix_max(s_lab, g_start, time, prize)
     best = -np.inf
     vals = np.empty(proc_ids.shape[0])
     fwd = np.empty(proc_ids.shape[0], dtype=np.int64)
@@ -287,3 +175,61 @@ def join_charged(
                 bwd[n_out] = arg
                 n_out += 1
     return best, vals[:n_out], fwd[:n_out], bwd[:n_out], cut_short
+
+
+@njit(cache=True)
+def join_halves(
+    cost: np.ndarray,
+    node: np.ndarray,
+    time: np.ndarray,
+    prize: np.ndarray,
+    mask: np.ndarray,
+    ng_pos: np.ndarray,
+    proc_ids: np.ndarray,
+    n: int,
+    half: float,
+    t_max: float,
+    theta: float,
+) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, bool]:
+    """Best joins of processed forward labels (``time <= half``) with processed backward labels,
+    without subset-row charges (:func:`join_charged` with one group per target).
+
+    Returns
+    -------
+    best : float
+        The largest joined prize (``-inf`` when no pair fits).
+    vals, fwd, bwd : ndarray
+        For every forward label with a join above ``theta``: the joined prize and the two labels.
+    cut_short : bool
+        Always False here (no charges, no budget).
+    """
+    count = np.zeros(n + 1, dtype=np.int64)
+    for q in range(proc_ids.shape[0]):
+        count[node[proc_ids[q]] + 1] += 1
+    start = np.cumsum(count)  # start[j] .. start[j + 1]: processed labels at j, by time
+    fill = start[:-1].copy()
+    s_lab = np.empty(proc_ids.shape[0], dtype=np.int64)
+    for q in range(proc_ids.shape[0]):  # processing order is non-decreasing in time
+        lab = proc_ids[q]
+        s_lab[fill[node[lab]]] = lab
+        fill[node[lab]] += 1
+    return join_charged(
+        cost,
+        node,
+        time,
+        prize,
+        mask,
+        ng_pos,
+        proc_ids,
+        n,
+        half,
+        t_max,
+        theta,
+        np.zeros(node.shape[0], dtype=np.int64),  # no parities
+        np.zeros(1),  # no charges
+        NO_BUDGET,
+        s_lab,
+        start.astype(np.int64),
+        np.zeros(n, dtype=np.int64),
+        np.arange(n + 1, dtype=np.int64),
+    )

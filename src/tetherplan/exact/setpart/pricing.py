@@ -222,42 +222,24 @@ class VehiclePricer:
         )
         walks = [_path(node, parent, int(i)) for i in close_ids[np.argsort(-close_prize, kind="stable")][:max_routes]]
         if self.bidirectional:
+            args = (
+                self.cost,
+                node,
+                time,
+                lab_prize,
+                lab_mask,
+                self.ng_pos,
+                proc_ids,
+                len(gain),
+                half,
+                t_max,
+                float(theta),
+            )
             if bool(np.any(rows.sigma > 0.0)):  # charged: pairs grouped by the backward labels' parities
                 groups = group_by_parity(node, par, proc_ids, len(gain))
-                joined, vals, fwd, bwd, cut_short = join_charged(
-                    self.cost,
-                    node,
-                    time,
-                    lab_prize,
-                    lab_mask,
-                    self.ng_pos,
-                    proc_ids,
-                    len(gain),
-                    half,
-                    t_max,
-                    float(theta),
-                    par,
-                    rows.sigma,
-                    int(join_budget),
-                    *groups,
-                )
+                joined, vals, fwd, bwd, cut_short = join_charged(*args, par, rows.sigma, int(join_budget), *groups)
             else:
-                joined, vals, fwd, bwd, cut_short = join_halves(
-                    self.cost,
-                    node,
-                    time,
-                    lab_prize,
-                    lab_mask,
-                    self.ng_pos,
-                    proc_ids,
-                    len(gain),
-                    half,
-                    t_max,
-                    float(theta),
-                    par,
-                    rows.sigma,
-                    int(join_budget),
-                )
+                joined, vals, fwd, bwd, cut_short = join_halves(*args)
             ub = max(float(ub), float(joined))
             complete = complete and not cut_short  # like a label cap: valid bound, columns may be missing
             for q in np.argsort(-vals, kind="stable")[:max_routes]:
