@@ -109,7 +109,7 @@ def test_subset_rows_keep_the_bound_valid_and_enter_the_proofs() -> None:
             assert b.certificate.makespan == b.value
             assert verify_certificate(inst, b.certificate)
             with_cuts += bool(b.certificate.cuts)
-            bare = dataclasses.replace(b.certificate, cuts=(), sigma=())
+            bare = dataclasses.replace(b.certificate, cuts=(), sigma=(), memories=())
             needed += bool(b.certificate.cuts) and not verify_certificate(inst, bare)
     assert with_cuts > 0  # the cuts took part in some proof
     assert needed > 0  # and some proof needs them: its prizes alone prove nothing
@@ -123,8 +123,12 @@ def test_a_certificate_with_malformed_cuts_is_refused() -> None:
     else:
         pytest.fail("no certificate with cuts")
     assert verify_certificate(inst, cert)
+    assert cert.memories and len(cert.memories) == len(cert.cuts)
     again = Certificate.from_dict(json.loads(json.dumps(cert.to_dict())))
     assert again == cert and verify_certificate(inst, again)
+    assert not verify_certificate(inst, dataclasses.replace(cert, memories=cert.memories[1:]))
+    wide = ((*cert.memories[0], inst.n), *cert.memories[1:])
+    assert not verify_certificate(inst, dataclasses.replace(cert, memories=wide))
     negative = (-1.0, *cert.sigma[1:])
     assert not verify_certificate(inst, dataclasses.replace(cert, sigma=negative))
     assert not verify_certificate(inst, dataclasses.replace(cert, sigma=cert.sigma[1:]))
@@ -187,3 +191,27 @@ def test_columns_after_a_cut_get_their_coefficients() -> None:
     assert a.objective == pytest.approx(b.objective, abs=1e-9)
     assert a.sigma == pytest.approx(b.sigma, abs=1e-9)
     assert coefficient(routes[-1], (0, 1, 2)) == 2
+
+
+def test_uncharged_grouping_gives_the_plain_join() -> None:
+    from tetherplan.exact.setpart.bidir import NO_BUDGET, group_by_parity, join_charged, join_halves
+    from tetherplan.exact.setpart.completion import completion_tables
+    from tetherplan.exact.setpart.labeling import label_routes
+
+    for seed in range(6):
+        _, inst, prize, t = _pricing_case(seed)
+        pricer = VehiclePricer(inst, 0, ng_size=2)
+        cb_off, cum_w, cum_p = completion_tables(pricer.cost, pricer.service, prize)
+        none = RowCuts.none(inst.n)
+        out = label_routes(
+            pricer.cost, pricer.service, prize, t, pricer.ng_list, pricer.ng_pos, cb_off, cum_w, cum_p,
+            -1.0, 0, 10**7, False, t / 2, none.vcuts, none.sigma, none.vmem,
+        )  # fmt: skip
+        node, time, lab_prize, lab_mask, proc_ids, par = out[0], out[2], out[8], out[9], out[10], out[11]
+        args = (pricer.cost, node, time, lab_prize, lab_mask, pricer.ng_pos, proc_ids, inst.n, t / 2, t, -1.0)
+        plain = join_halves(*args)
+        groups = group_by_parity(node, par, proc_ids, inst.n)
+        assert np.array_equal(np.sort(groups[0]), np.sort(proc_ids))  # every processed label, once
+        grouped = join_charged(*args, par, np.zeros(1), NO_BUDGET, *groups)
+        assert grouped[0] == plain[0]
+        assert np.array_equal(grouped[1], plain[1]) and not grouped[4]

@@ -183,8 +183,9 @@ class Master:
                 self.active[int(c)] = bool(want[c])
 
     def add_cut(self, triple: tuple[int, int, int], memory: tuple[int, ...] | None = None) -> None:
-        """Add the subset-row cut ``sum_r floor(v_S(r) / 2) x_r <= 1`` over ``triple`` (:mod:`.cuts`),
-        valid for every plan at every ``T``, so it stays for the later trials."""
+        """Add the subset-row cut ``sum_r alpha(r) x_r <= 1`` over ``triple`` with ``memory``
+        (:func:`.cuts.coefficient`; None: ``alpha = floor(v_S / 2)``), valid for every plan at every
+        ``T``, so it stays for the later trials."""
         coef = [coefficient(route, triple, memory) for route in self.routes]
         cols = [c for c, a in enumerate(coef) if a]
         idx = (np.asarray(cols, dtype=np.int64) + self.n).astype(np.int32)
