@@ -22,7 +22,7 @@ The memories are not compared beyond that, so the join may count a target on bot
 relaxation, still an upper bound.  With subset-row charges (:mod:`.labeling`) a pair pays, on top
 of its halves' own charges, ``sigma_c`` for every cut where both halves visited its targets an
 odd number of times (``floor((a + b) / 2) = floor(a / 2) + floor(b / 2) + [a, b odd]``), so the
-pair's value is the joined walk's exact prize (once ``budget`` pairs have been scanned, the rest
+pair's value is the joined walk's exact prize (once ``budget`` groups and pairs have been looked at, the rest
 count by the prefix maximum of their prizes, an upper bound); a processed label "covers" the half it stands for
 (every continuation is worth at least as much after it, :mod:`.labeling`), so the pair of covers
 is worth at least the route.  When the label cap stops the run early, the heap's bounds are
@@ -37,7 +37,7 @@ from numba import njit
 
 from .labeling import cut_charge
 
-JOIN_BUDGET = 100_000_000  # charged pairs scanned per call; beyond, the rest count as a bound
+JOIN_BUDGET = 1_000_000_000  # groups and pairs looked at per charged call; beyond, the rest count as a bound
 NO_BUDGET = 1 << 62  # uncharged joins scan as far as they need
 
 
@@ -119,6 +119,19 @@ def join_charged(
         f = proc_ids[q]
         if time[f] > half:
             break  # processing order: every later label is longer
+        if scanned >= budget:  # the remaining forward labels only as a bound: their best prize plus any
+            cut_short = True
+            top_f = -np.inf
+            for r in range(q, proc_ids.shape[0]):
+                if time[proc_ids[r]] <= half and prize[proc_ids[r]] > top_f:
+                    top_f = prize[proc_ids[r]]
+            top_b = -np.inf
+            for g in range(g_max.shape[0]):
+                if g_max[g] > top_b:
+                    top_b = g_max[g]
+            if top_f + top_b > best:
+                best = top_f + top_b
+            break
         i = node[f]
         pf = prize[f]
         top = -np.inf
@@ -133,6 +146,7 @@ def join_charged(
             rem = t_max - time[f] - cost[i, j]
             c = ng_pos[j, i]  # the backward half must not remember i
             for g in range(node_g[j], node_g[j + 1]):
+                scanned += 1  # a group looked at counts against the budget too
                 ch = cut_charge(par[f] & g_par[g], sigma)
                 if pf + g_max[g] - ch <= top:
                     continue

@@ -34,7 +34,7 @@ FEASIBLE_EPS = 1e-7  # phase-1 objective below this: the covering LP counts as f
 HEURISTIC_ROUTES = 10  # routes per vehicle and call of the heuristic pricing
 HEURISTIC_LABELS = 300_000  # labels per heuristic call (its routes are real; it proves nothing)
 MIN_LABEL_CAP = 10_000  # the least label cap of an exact call near the deadline
-CUTS_PER_ROUND = 16  # subset-row cuts added per separation (MAX_CUTS in all)
+CUTS_PER_ROUND = 8  # subset-row cuts added per separation (MAX_CUTS in all); 16 made pricing heavier
 
 
 class ColumnSearch:
