@@ -77,6 +77,11 @@ class RowCuts:
         mems = tuple(None if mem is None else tuple(int(i) for i in mem) for mem in memories)
         return cls(n, tuple((int(a), int(b), int(c)) for a, b, c in triples), charge, mems)
 
+    @property
+    def charges(self) -> tuple[float, ...]:
+        """One charge per cut (empty without cuts; ``sigma`` then holds numba's placeholder 0)."""
+        return tuple(float(x) for x in self.sigma[: len(self.triples)])
+
     def charge(self, route: Sequence[int]) -> float:
         """``sum_c sigma[c] * coefficient(route, cut c)``."""
         if not self.triples:

@@ -191,7 +191,8 @@ class VehiclePricer:
             Subset-row cuts and their charges: a route's prize is its targets' prizes minus
             ``sigma[c]`` per second visit of cut ``c``'s targets (:mod:`.cuts`).
         join_budget : int
-            Charged pairs the bidirectional join scans exactly; the rest count by a looser bound.
+            Groups and pairs the charged bidirectional join looks at exactly; beyond, the rest count
+            by a looser bound and the call reports itself incomplete.
         """
         self.calls += 1
         gain = np.ascontiguousarray(np.maximum(np.asarray(prize, dtype=np.float64), 0.0))

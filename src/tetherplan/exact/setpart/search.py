@@ -231,13 +231,14 @@ class ColumnSearch:
             thresholds = [-mu[k] + phase1 / (2 * m) for k in range(m)]
             priced = self.price_all(prizes, thresholds, lambda k, prize, theta: self.exact_price(k, prize, t, theta))
             ubs = [res.ub for res in priced]
-            charges = tuple(float(x) for x in self.rows.sigma[: len(self.rows.triples)])
-            memories = tuple(tuple(range(self.instance.n)) if mem is None else mem for mem in self.rows.memories)
+            charges = self.rows.charges
             margin = certificate_margin(pi, ubs, charges)
             if margin > required_margin(pi):
                 if allow is not None:  # a node's proof: its bounds hold for the node's routes only
                     return Trial(t, "infeasible", phase1, count), None
                 sets = tuple(p.neighbourhoods() for p in self.pricers)
+                every = tuple(range(self.instance.n))  # a cut without a memory remembers every target
+                memories = tuple(every if mem is None else mem for mem in self.rows.memories)
                 cert = Certificate(
                     t, tuple(float(x) for x in pi), tuple(ubs), margin, sets, self.rows.triples, charges, memories
                 )
