@@ -24,8 +24,6 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
-import os
-import tempfile
 import time
 from pathlib import Path
 
@@ -35,6 +33,7 @@ from tetherplan.exact.setpart import verify_certificate
 from tetherplan.exact.setpart.certificate import Certificate
 from tetherplan.exact.setpart.search import ColumnSearch
 from tetherplan.exact.setpart.start import heuristic_plan
+from tetherplan.io import write_json
 from tetherplan.tsplib import read_tsplib
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -78,12 +77,8 @@ def main() -> None:
     print(f"T = {args.makespan}: {trial.outcome}, phase 1 {trial.phase1:.3g}, {time.perf_counter() - started:.1f} s")
     if cert is not None:
         print(f"proven: the optimum is above {cert.makespan}; re-check: {verify_certificate(inst, cert)}")
-        if args.certificate is not None:  # atomic: a temporary file renamed into place
-            fd, tmp = tempfile.mkstemp(dir=args.certificate.parent, suffix=".tmp")
-            with os.fdopen(fd, "w") as fh:
-                json.dump({"instance": args.tsplib, "m": args.vehicles, **cert.to_dict()}, fh)
-            os.chmod(tmp, 0o644)  # mkstemp's 0600 would survive the rename
-            os.replace(tmp, args.certificate)
+        if args.certificate is not None:
+            write_json(args.certificate, {"instance": args.tsplib, "m": args.vehicles, **cert.to_dict()})
     if trial.outcome != "feasible" or search.last is None:
         return
     support = search.last.support
