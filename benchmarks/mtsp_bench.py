@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import itertools
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -48,6 +49,7 @@ from tetherplan.check import check_plan
 from tetherplan.heuristic.ortools import ortools_plan
 from tetherplan.heuristic.routing import local_search, route
 from tetherplan.heuristic.search.ils import ImproveParams, improve_routes
+from tetherplan.heuristic.search.state import NEIGHBOURS
 from tetherplan.instance import Instance
 from tetherplan.plan import Plan
 from tetherplan.tours import nearest_neighbour, two_opt
@@ -154,7 +156,13 @@ def main() -> None:
     ap.add_argument("--instances", nargs="+", default=["eil51", "berlin52", "eil76", "rat99"])
     ap.add_argument("--vehicles", type=int, nargs="+", default=[3, 5, 7])
     ap.add_argument("--seconds", type=float, default=10.0)
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=int, nargs="+", default=[0], help="seeds of the search (one row each)")
+    ap.add_argument(
+        "--accept", type=float, nargs="+", default=[None], help="annealing temperatures to run (default: the search's)"
+    )
+    ap.add_argument(
+        "--neighbours", type=int, nargs="+", default=[NEIGHBOURS], help="granular neighbours to run (0: full scans)"
+    )
     ap.add_argument("--engine", default="local")
     ap.add_argument("--no-ortools", action="store_true")
     ap.add_argument("--out", type=Path, default=Path("results/mtsp_bench.csv"))
@@ -173,39 +181,54 @@ def main() -> None:
     rows = []
     for name in args.instances:
         for m in args.vehicles:
-            inst = read_tsplib(TSPLIB / f"{name}.tsp", m)
-            n = inst.n
-            cost = inst.cost_matrix(0)
-            start = time.perf_counter()
-            tour = start_tour(cost, n, args.seed)
-            split = min_max_split(cost, n, tour, m)
-            split_s = time.perf_counter() - start
-            p_split = check(inst, split, "split")
-            params = ImproveParams(iterations=10**9, time_limit=args.seconds, seed=args.seed, engine=args.engine)
-            res = improve_routes(inst, split, params)
-            p_imp = check(inst, res.routes, "improve")
-            row = {
-                "instance": name,
-                "m": m,
-                "round_trip_bound": round_trip_bound(inst),
-                "split": p_split.makespan,
-                "split_s": split_s,
-                "improve": p_imp.makespan,
-                "improve_s": split_s + res.seconds,
-                "improve_rounds": res.rounds,
-                "best_known": known.get((name, m), ""),
-                "improve_over_best_known": p_imp.makespan / known[(name, m)] if (name, m) in known else "",
-            }
-            if not args.no_ortools:
-                start = time.perf_counter()
-                p_or = ortools_plan(inst, time_limit=args.seconds)
-                row["ortools"] = p_or.makespan
-                row["ortools_s"] = time.perf_counter() - start
-                check(inst, p_or.routes, "ortools")
-            rows.append(row)
-            print(row, flush=True)
+            for seed, accept, neighbours in itertools.product(args.seed, args.accept, args.neighbours):
+                params = ImproveParams(
+                    iterations=10**9,
+                    time_limit=args.seconds,
+                    seed=seed,
+                    engine=args.engine,
+                    accept=accept,
+                    neighbours=neighbours,
+                )
+                rows.append(run(args, name, m, seed, params, known))
+                print(rows[-1], flush=True)
     with csv_writer(args.out, list(rows[0])) as writer:
         writer.writerows(rows)
+
+
+def run(args: argparse.Namespace, name: str, m: int, seed: int, params: ImproveParams, known: dict) -> dict:
+    """One row: the split start and its improvement (and OR-Tools unless ``--no-ortools``)."""
+    inst = read_tsplib(TSPLIB / f"{name}.tsp", m)
+    n = inst.n
+    cost = inst.cost_matrix(0)
+    start = time.perf_counter()
+    split = min_max_split(cost, n, start_tour(cost, n, seed), m)
+    split_s = time.perf_counter() - start
+    p_split = check(inst, split, "split")
+    res = improve_routes(inst, split, params)
+    p_imp = check(inst, res.routes, "improve")
+    row = {
+        "instance": name,
+        "m": m,
+        "seed": seed,
+        "accept": params.temperature(n, m),  # the default resolved
+        "neighbours": params.neighbours,
+        "round_trip_bound": round_trip_bound(inst),
+        "split": p_split.makespan,
+        "split_s": split_s,
+        "improve": p_imp.makespan,
+        "improve_s": split_s + res.seconds,
+        "improve_rounds": res.rounds,
+        "best_known": known.get((name, m), ""),
+        "improve_over_best_known": p_imp.makespan / known[(name, m)] if (name, m) in known else "",
+    }
+    if not args.no_ortools:
+        start = time.perf_counter()
+        p_or = ortools_plan(inst, time_limit=args.seconds)
+        row["ortools"] = p_or.makespan
+        row["ortools_s"] = time.perf_counter() - start
+        check(inst, p_or.routes, "ortools")
+    return row
 
 
 if __name__ == "__main__":

@@ -45,12 +45,13 @@ from numpy.typing import NDArray
 from ...errors import TetherplanError
 from ...instance import Instance
 from ..routing import EXACT_LIMIT
-from .state import Search, better
+from .state import LONG_ROUTES, NEIGHBOURS, Search, better
 
 log = logging.getLogger(__name__)
 
 FloatArray = NDArray[np.float64]
 ENGINES = ("local", "ortools", "local+ortools")
+LONG_ROUTE_ACCEPT = 0.01  # chosen on rat783 and pr439 with m = 7 (0, 0.003, 0.01, 0.03 tried)
 KICKS = ("ruin", "random")
 
 
@@ -79,10 +80,20 @@ class ImproveParams:
     kick : str
         ``ruin`` (remove a cluster of nearby targets and reinsert them greedily) or
         ``random`` (move single random targets to random routes).
-    accept : float
+    accept : float or None
         Simulated-annealing temperature as a fraction of the best makespan, cooled
-        linearly to 0 over the budget; 0 (the default) accepts only improvements.
-        Measured on eil51/eil76 (m = 3, 5): no gain, so it is off by default.
+        linearly to 0 over the budget; 0 accepts only improvements.  ``None`` (the
+        default) is :data:`LONG_ROUTE_ACCEPT` when the routes are long (more than
+        :data:`~tetherplan.heuristic.search.state.LONG_ROUTES` targets per vehicle), else 0: on TSPLIB instances of
+        439-1002 targets it lowered the 60 s makespan by 2-5 %, on instances of 51-99
+        targets (eil51, berlin52, eil76, rat99, m = 3-7, 10 s) its effect was within the
+        seed-to-seed spread, and there the default keeps the earlier published runs
+        reproducible (``results/mtsp/README.md``).
+    neighbours : int
+        Nearest targets per target in the granular scans of long route pairs
+        (:mod:`tetherplan.heuristic.search.granular`; only with more than
+        :data:`~tetherplan.heuristic.search.state.LONG_ROUTES` targets per vehicle); 0 scans
+        every candidate of every pair.
     """
 
     iterations: int = 200
@@ -92,19 +103,28 @@ class ImproveParams:
     route_kicks: int = 20
     engine: str = "local"
     kick: str = "ruin"
-    accept: float = 0.0
+    accept: float | None = None
+    neighbours: int = NEIGHBOURS
 
     def __post_init__(self) -> None:
         if self.kick not in KICKS:
             raise TetherplanError(f"unknown kick '{self.kick}' (known: {', '.join(KICKS)})")
-        if self.accept < 0:
+        if self.accept is not None and self.accept < 0:
             raise TetherplanError(f"accept must not be negative, got {self.accept}")
         if self.engine not in ENGINES:
             raise TetherplanError(f"unknown improvement engine '{self.engine}' (known: {', '.join(ENGINES)})")
+        if self.neighbours < 0:
+            raise TetherplanError(f"neighbours must not be negative, got {self.neighbours}")
         if self.iterations < 0:
             raise TetherplanError(f"iterations must not be negative, got {self.iterations}")
         if self.time_limit is not None and self.time_limit < 0:
             raise TetherplanError(f"the improvement time limit must not be negative, got {self.time_limit}")
+
+    def temperature(self, n: int, m: int) -> float:
+        """The annealing temperature ``accept`` for ``n`` targets and ``m`` vehicles (``None`` resolved)."""
+        if self.accept is not None:
+            return self.accept
+        return LONG_ROUTE_ACCEPT if n > LONG_ROUTES * m else 0.0
 
 
 @dataclass(frozen=True)
@@ -182,7 +202,7 @@ def _local(search: Search, params: ImproveParams, deadline: float, rounds: int) 
         progress = done / rounds if rounds < 10**8 else 0.0
         if np.isfinite(deadline) and deadline > start:
             progress = max(progress, (time.perf_counter() - start) / (deadline - start))
-        temp = params.accept * best_key[0] * max(0.0, 1.0 - progress)
+        temp = params.temperature(search.n, search.m) * best_key[0] * max(0.0, 1.0 - progress)
         worse = key[0] - current_key[0]
         if better(key, current_key) or (temp > 0 and rng.random() < np.exp(-max(worse, 0.0) / temp)):
             current, current_key = search.snapshot(), key
@@ -214,7 +234,7 @@ def improve_routes(
     _check_routes(instance, routes)
     start = time.perf_counter()
     deadline = start + params.time_limit if params.time_limit is not None else float("inf")
-    search = Search(instance, routes)
+    search = Search(instance, routes, params.neighbours)
     initial_key = search.key()
     initial = search.snapshot()
     rounds = 0
@@ -253,7 +273,7 @@ def _ortools(instance: Instance, search: Search, params: ImproveParams, deadline
     else:
         otp = OrToolsParams(time_limit=3600.0, solution_limit=max(1, params.iterations))
     result = solve_ortools(instance, otp, initial_routes=search.routes)
-    cand = Search(instance, result.routes)
+    cand = Search(instance, result.routes, params.neighbours)
     if better(cand.key(), search.key()):
         search.routes, search.times = cand.routes, cand.times
         search.touch(*range(search.m))

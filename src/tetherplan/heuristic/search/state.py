@@ -19,12 +19,21 @@ from numpy.typing import NDArray
 from ...instance import Instance
 from ...tours import cheapest_position, held_karp
 from ..routing import iterated_local_search, local_search
+from ..routing_neighbours import neighbour_lists
+from .granular import granular_pair_scan
 from .move_kernels import best_insertion, others_max, pair_scan, relocate_scan, swap_scan, two_opt_star_scan
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 TOL = 1e-9  # least improvement (relative to the makespan) that counts
 REROUTE_EXACT = 10  # after each move, Held-Karp (about 2 ms) up to this many targets, else 2-opt + Or-opt
+# Routes are long when there are more than LONG_ROUTES targets per vehicle; then a pair of
+# routes with more than GRANULAR candidate pairs of targets (r * s, about 50 x 50) is scanned
+# granularly (:mod:`.granular`, the NEIGHBOURS nearest targets of each target).  Other pairs,
+# and every pair of shorter routes (all of them at the paper's sizes), get the full scans.
+LONG_ROUTES = 50
+GRANULAR = 2500
+NEIGHBOURS = 20
 
 
 Key = tuple[float, float]
@@ -39,7 +48,7 @@ def better(a: Key, b: Key) -> bool:
 class Search:
     """Mutable state of the local search: routes, tour times and the move evaluators."""
 
-    def __init__(self, instance: Instance, routes: Sequence[Sequence[int]]) -> None:
+    def __init__(self, instance: Instance, routes: Sequence[Sequence[int]], neighbours: int = NEIGHBOURS) -> None:
         n, m = instance.n, instance.m
         pts = np.vstack([instance.targets, instance.depots])
         self.n, self.m = n, m
@@ -52,6 +61,8 @@ class Search:
         self.moves = 0
         self.version = [0] * m  # bumped whenever a route changes
         self.stale: dict[tuple[int, int], tuple[int, int]] = {}  # pair -> versions with no improving move
+        self.neighbours = neighbours if n > LONG_ROUTES * m else 0  # 0: always the full scans
+        self._near: IntArray | None = None  # the granular neighbour lists, built on first use
 
     # --- objective -----------------------------------------------------------------
     def tour_time(self, k: int, route: list[int]) -> float:
@@ -156,9 +167,33 @@ class Search:
         )  # fmt: skip
         return (ms, tot), self._tail_move(p, q, idx)
 
-    def _pair_scan(self, p: int, q: int, seqs: list[IntArray], total: float) -> tuple[tuple[float, float, int], ...]:
-        """The compiled scans of pair ``(p, q)``: ``(makespan, total, index)`` per kind, index -1 for none."""
-        return pair_scan(self.dist, self.dist_t, self.serv, self.times, self.speed, seqs[p], seqs[q], p, q, total)
+    def _places(self, seqs: list[IntArray]) -> tuple[IntArray, IntArray]:
+        """Route and index in it of every target."""
+        where = np.empty(self.n, dtype=np.int64)
+        pos = np.empty(self.n, dtype=np.int64)
+        for k, seq in enumerate(seqs):
+            where[seq[1:-1]] = k
+            pos[seq[1:-1]] = np.arange(len(seq) - 2)
+        return where, pos
+
+    def _pair_scan(
+        self, p: int, q: int, seqs: list[IntArray], total: float, places: list[tuple[IntArray, IntArray]]
+    ) -> tuple[tuple[float, float, int], ...]:
+        """The compiled scans of pair ``(p, q)``: ``(makespan, total, index)`` per kind, index -1 for none.
+
+        ``places`` caches :meth:`_places` of ``seqs`` (empty until a granular scan needs it).
+        """
+        sp, sq = seqs[p], seqs[q]
+        if self.neighbours <= 0 or (len(sp) - 2) * (len(sq) - 2) <= GRANULAR:
+            return pair_scan(self.dist, self.dist_t, self.serv, self.times, self.speed, sp, sq, p, q, total)
+        if self._near is None:
+            self._near = neighbour_lists(np.ascontiguousarray(self.dist[: self.n, : self.n]), self.neighbours)
+        if not places:
+            places.append(self._places(seqs))
+        where, pos = places[0]
+        return granular_pair_scan(
+            self.dist, self.dist_t, self.serv, self.times, self.speed, self._near, where, pos, sp, sq, p, q, total
+        )
 
     def _move(self, kind: int, p: int, q: int, idx: int) -> Callable[[], None]:
         """The move of ``kind`` (an index into :meth:`pair_moves`) with flat candidate index ``idx``."""
@@ -169,7 +204,7 @@ class Search:
     def pair_moves(self, p: int, q: int) -> list[tuple[Key, Callable[[], None]] | None]:
         """``[relocate(p, q), relocate(q, p), swap(p, q), two_opt_star(p, q)]`` in one compiled call."""
         seqs = [self._seq(k) for k in range(self.m)]
-        found = self._pair_scan(p, q, seqs, float(self.times.sum()))
+        found = self._pair_scan(p, q, seqs, float(self.times.sum()), [])
         return [
             None if idx < 0 else ((ms, tot), self._move(kind, p, q, idx)) for kind, (ms, tot, idx) in enumerate(found)
         ]
@@ -213,12 +248,13 @@ class Search:
         # the routes do not change during the scan: close them and sum the tour times once
         seqs = [self._seq(k) for k in range(self.m)]
         total = float(self.times.sum())
+        places: list[tuple[IntArray, IntArray]] = []
         for p, q in pairs:
             stamp = (self.version[p], self.version[q])
             if use_cache and self.stale.get((p, q)) == stamp:
                 continue
             found = False
-            for kind, (ms, tot, idx) in enumerate(self._pair_scan(p, q, seqs, total)):
+            for kind, (ms, tot, idx) in enumerate(self._pair_scan(p, q, seqs, total, places)):
                 if idx < 0:
                     continue
                 key = (ms, tot)
