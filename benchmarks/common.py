@@ -12,18 +12,23 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TextIO
 
+# when the benchmark process started (this module is imported first), and the load then: a
+# benchmark that writes its CSV at the end still records its start
+STARTED = time.strftime("%Y-%m-%d %H:%M:%S")
+LOAD_AT_START = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+
 
 def provenance(argv: Sequence[str] | None = None) -> str:
     """Two ``#`` comment lines: the command line and the machine (cores, load, Python, start time).
 
     ``argv``: the script's arguments when ``main(argv)`` was called directly (default ``sys.argv``).
+    The start time and load are those of the process, not of the call.
     """
     command = sys.argv if argv is None else [sys.argv[0], *argv]
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     return (
         f"# command: python {' '.join(command)}\n"
-        f"# machine: {platform.machine()}, {os.cpu_count()} cores, load {load:.1f} at start, "
-        f"python {platform.python_version()}, started {time.strftime('%Y-%m-%d %H:%M:%S')}\n"
+        f"# machine: {platform.machine()}, {os.cpu_count()} cores, load {LOAD_AT_START:.1f} at start, "
+        f"python {platform.python_version()}, started {STARTED}\n"
     )
 
 

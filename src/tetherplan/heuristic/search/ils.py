@@ -26,7 +26,10 @@ improving move are skipped, a speed-up that can miss a move but never accepts a 
 one).  A round of the search then kicks the current solution (by default "ruin and
 recreate": a cluster of nearby targets is removed and greedily reinserted; seeded),
 descends again, re-routes the longest route with a few double-bridge kicks, and keeps
-the result if it is better (optionally, simulated-annealing acceptance).
+the result if it is better (optionally, simulated-annealing acceptance).  On long routes
+(more than 50 targets per vehicle) the pair scans keep only the candidates near a
+neighbour (:mod:`tetherplan.heuristic.search.granular`) and the acceptance anneals by
+default; both are what let the search reach LKH-3's values at 439-1002 targets.
 Alternatively the ``ortools`` engine warm-starts OR-Tools routing from the routes
 (:func:`tetherplan.heuristic.ortools.solve_ortools`).  Whatever the engine, the
 result is never worse than the input: the input is returned if nothing better was found.
@@ -84,11 +87,12 @@ class ImproveParams:
         Simulated-annealing temperature as a fraction of the best makespan, cooled
         linearly to 0 over the budget; 0 accepts only improvements.  ``None`` (the
         default) is :data:`LONG_ROUTE_ACCEPT` when the routes are long (more than
-        :data:`~tetherplan.heuristic.search.state.LONG_ROUTES` targets per vehicle), else 0: on TSPLIB instances of
-        439-1002 targets it lowered the 60 s makespan by 2-5 %, on instances of 51-99
-        targets (eil51, berlin52, eil76, rat99, m = 3-7, 10 s) its effect was within the
-        seed-to-seed spread, and there the default keeps the earlier published runs
-        reproducible (``results/mtsp/README.md``).
+        :data:`~tetherplan.heuristic.search.state.LONG_ROUTES` targets per vehicle), else 0.
+        ``results/mtsp/README.md`` has the runs behind it: at scale annealing is what brings
+        the search close to LKH-3; on TSPLIB instances of 51-99 targets it was lower in 6 of
+        24 runs (by up to 2.9 %) and higher in 2 (by at most 0.06 %).  It stays off on
+        shorter routes so that the published runs at those sizes stay reproducible; pass
+        ``accept=0.01`` to anneal there too.
     neighbours : int
         Nearest targets per target in the granular scans of long route pairs
         (:mod:`tetherplan.heuristic.search.granular`; only with more than
