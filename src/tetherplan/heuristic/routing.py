@@ -78,7 +78,7 @@ class _LongTour:
     def __init__(self, cost: FloatArray, start: int, order: list[int]) -> None:
         self.nodes = np.array([start, *order], dtype=np.int64)
         self.size = len(self.nodes)
-        self.cost = np.ascontiguousarray(cost[np.ix_(self.nodes, self.nodes)], dtype=np.float64)
+        self.cost = routing_neighbours.sub_matrix(np.asarray(cost, dtype=np.float64), self.nodes)
         self.neigh = routing_neighbours.neighbour_lists(self.cost, NEIGHBOURS)
 
     def descend(self, tour: IntArray, active: IntArray, max_moves: int = MAX_MOVES) -> IntArray:

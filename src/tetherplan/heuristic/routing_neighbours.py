@@ -30,6 +30,22 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
+@njit(cache=True, nogil=True)
+def sub_matrix(cost: FloatArray, nodes: IntArray) -> FloatArray:  # pragma: no cover - compiled
+    """``cost[np.ix_(nodes, nodes)]``, gathered row by row: a tour's block of a large matrix.
+
+    The min-max search builds this block after every move on both routes it changed; numpy's
+    fancy indexing took several times longer for the same copy.
+    """
+    size = nodes.shape[0]
+    out = np.empty((size, size), dtype=np.float64)
+    for a in range(size):
+        row = cost[nodes[a]]
+        for b in range(size):
+            out[a, b] = row[nodes[b]]
+    return out
+
+
 @njit(cache=True, nogil=True)  # routes are polished on threads (primal_dual/solve.py)
 def neighbour_lists(cost: FloatArray, k: int) -> IntArray:  # pragma: no cover - compiled
     """The ``k`` nearest other nodes of every node, nearest first (ties: lower index first).
