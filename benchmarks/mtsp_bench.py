@@ -181,7 +181,8 @@ def main() -> None:
     rows = []
     for name in args.instances:
         for m in args.vehicles:
-            for seed, accept, neighbours in itertools.product(args.seed, args.accept, args.neighbours):
+            combos = itertools.product(args.seed, args.accept, args.neighbours)
+            for index, (seed, accept, neighbours) in enumerate(combos):
                 params = ImproveParams(
                     iterations=10**9,
                     time_limit=args.seconds,
@@ -190,14 +191,17 @@ def main() -> None:
                     accept=accept,
                     neighbours=neighbours,
                 )
-                rows.append(run(args, name, m, seed, params, known))
+                # OR-Tools does not depend on the search's knobs: run once per (instance, m)
+                rows.append(run(args, name, m, seed, params, known, ortools=not args.no_ortools and index == 0))
                 print(rows[-1], flush=True)
     with csv_writer(args.out, list(rows[0])) as writer:
         writer.writerows(rows)
 
 
-def run(args: argparse.Namespace, name: str, m: int, seed: int, params: ImproveParams, known: dict) -> dict:
-    """One row: the split start and its improvement (and OR-Tools unless ``--no-ortools``)."""
+def run(
+    args: argparse.Namespace, name: str, m: int, seed: int, params: ImproveParams, known: dict, *, ortools: bool
+) -> dict:
+    """One row: the split start and its improvement (and, with ``ortools``, the OR-Tools baseline)."""
     inst = read_tsplib(TSPLIB / f"{name}.tsp", m)
     n = inst.n
     cost = inst.cost_matrix(0)
@@ -222,7 +226,7 @@ def run(args: argparse.Namespace, name: str, m: int, seed: int, params: ImproveP
         "best_known": known.get((name, m), ""),
         "improve_over_best_known": p_imp.makespan / known[(name, m)] if (name, m) in known else "",
     }
-    if not args.no_ortools:
+    if ortools:
         start = time.perf_counter()
         p_or = ortools_plan(inst, time_limit=args.seconds)
         row["ortools"] = p_or.makespan

@@ -7,7 +7,7 @@ import pytest
 from test_move_kernels import _instance, _routes
 
 from tetherplan.errors import TetherplanError
-from tetherplan.heuristic.routing_neighbours import neighbour_lists
+from tetherplan.heuristic.routing_neighbours import neighbour_lists, sub_matrix
 from tetherplan.heuristic.search import state
 from tetherplan.heuristic.search.granular import granular_pair_scan
 from tetherplan.heuristic.search.ils import LONG_ROUTE_ACCEPT, LONG_ROUTES, ImproveParams, improve_routes
@@ -62,19 +62,88 @@ def test_few_neighbours_give_moves_whose_key_is_the_tour_times_after_the_move(se
                 search.routes = [list(r) for r in routes]
 
 
-def test_a_search_over_granular_scans_is_deterministic_and_never_worse(monkeypatch: pytest.MonkeyPatch) -> None:
-    # every pair granular, on an instance small enough to run fast
-    monkeypatch.setattr(state, "GRANULAR", 0)
-    monkeypatch.setattr(state, "LONG_ROUTES", 1)
-    rng = np.random.default_rng(4)
-    inst = _instance(40, 3, 11, grid=False)
-    routes = _routes(40, 3, rng)
-    params = ImproveParams(iterations=5, seed=1, neighbours=4)
-    first, second = improve_routes(inst, routes, params), improve_routes(inst, routes, params)
-    assert first.routes == second.routes
-    assert (first.makespan, first.total) <= (first.initial_makespan, first.initial_total)
-    full = improve_routes(inst, routes, ImproveParams(iterations=5, seed=1, neighbours=0))
-    assert full.makespan <= full.initial_makespan
+def _kept(search: Search, p: int, q: int, near: np.ndarray) -> list[set[int]]:
+    """The flat indices each kind keeps, listed from the rules of the module docstring."""
+    P, Q = search.routes[p], search.routes[q]
+    r, s = len(P), len(Q)
+    nearest = [set(int(v) for v in near[t]) for t in range(search.n)]
+    kept: list[set[int]] = [set(), set(), set(), set()]
+    for kind, (A, B) in enumerate([(P, Q), (Q, P)]):  # relocate: next to a neighbour or to the depot
+        for i, t in enumerate(A):
+            for e in range(len(B) + 1):
+                if e in (0, len(B)) or any(B[x] in nearest[t] for x in (e - 1, e) if 0 <= x < len(B)):
+                    kept[kind].add(i * (len(B) + 1) + e)
+    for i, t in enumerate(P):  # swap: next to (or at) a neighbour, from either side
+        for j, u in enumerate(Q):
+            near_t = any(Q[b] in nearest[t] for b in range(max(0, j - 1), min(s, j + 2)))
+            near_u = any(P[b] in nearest[u] for b in range(max(0, i - 1), min(r, i + 2)))
+            if near_t or near_u:
+                kept[2].add(i * s + j)
+    for v in range(2 if r or s else 0):  # 2-opt*: every depot cut, else a cut of q next to a neighbour
+        for i in range(r + 1):
+            for j in range(s + 1):
+                ends = (P[i - 1], P[i]) if 0 < i < r else ()
+                if not ends or j in (0, s) or any(Q[x] in nearest[e] for e in ends for x in (j - 1, j)):
+                    kept[3].add((v * (r + 1) + i) * (s + 1) + j)
+    return kept
+
+
+def _key_after(search: Search, kind: int, p: int, q: int, idx: int) -> tuple[float, float]:
+    routes = [list(r) for r in search.routes]
+    search._move(kind, p, q, idx)()
+    times = [search.tour_time(k, r) for k, r in enumerate(search.routes)]
+    search.routes = routes
+    return max(times), sum(times)
+
+
+@pytest.mark.parametrize("seed", range(15))
+def test_few_neighbours_give_the_best_move_of_the_kept_candidates(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    n, m = int(rng.integers(4, 22)), int(rng.integers(2, 4))
+    search = Search(_instance(n, m, 1100 + seed, grid=seed % 3 == 0), _routes(n, m, rng))
+    neighbours = int(rng.integers(1, 4))
+    near = neighbour_lists(np.ascontiguousarray(search.dist[:n, :n]), neighbours)
+    for p in range(m):
+        for q in range(m):
+            if p == q:
+                continue
+            kept = _kept(search, p, q, near)
+            for kind, (ms, _tot, idx) in enumerate(_scan(search, p, q, neighbours)):
+                if not kept[kind]:
+                    assert idx == -1
+                    continue
+                assert idx in kept[kind]
+                least = min(_key_after(search, kind, p, q, c)[0] for c in kept[kind])
+                assert ms == pytest.approx(least, rel=1e-12, abs=1e-12)
+
+
+def test_long_routes_take_the_granular_scans_and_short_ones_the_full(monkeypatch: pytest.MonkeyPatch) -> None:
+    calls = []
+
+    def counting(*args: object) -> object:
+        calls.append(1)
+        return granular_pair_scan(*args)
+
+    monkeypatch.setattr(state, "granular_pair_scan", counting)
+    rng = np.random.default_rng(5)
+    short = _instance(2 * LONG_ROUTES, 2, 3, grid=False)  # 50 targets per vehicle: not long
+    improve_routes(short, _routes(2 * LONG_ROUTES, 2, rng), ImproveParams(iterations=1, seed=0))
+    assert not calls
+    long = _instance(2 * LONG_ROUTES + 20, 2, 3, grid=False)
+    routes = [list(range(0, 2 * LONG_ROUTES + 20, 2)), list(range(1, 2 * LONG_ROUTES + 20, 2))]
+    first = improve_routes(long, routes, ImproveParams(iterations=2, seed=0))
+    assert calls
+    assert improve_routes(long, routes, ImproveParams(iterations=2, seed=0)).routes == first.routes
+    calls.clear()
+    improve_routes(long, routes, ImproveParams(iterations=1, seed=0, neighbours=0))
+    assert not calls
+
+
+def test_sub_matrix_is_the_numpy_block() -> None:
+    rng = np.random.default_rng(0)
+    cost = rng.random((30, 30))
+    nodes = rng.permutation(30)[:12].astype(np.int64)
+    assert np.array_equal(sub_matrix(cost, nodes), cost[np.ix_(nodes, nodes)])
 
 
 def test_neighbours_must_not_be_negative() -> None:

@@ -29,7 +29,8 @@ descends again, re-routes the longest route with a few double-bridge kicks, and 
 the result if it is better (optionally, simulated-annealing acceptance).  On long routes
 (more than 50 targets per vehicle) the pair scans keep only the candidates near a
 neighbour (:mod:`tetherplan.heuristic.search.granular`) and the acceptance anneals by
-default; both are what let the search reach LKH-3's values at 439-1002 targets.
+default.  With both, the 60 s search at 317-1001 targets came within 1 % of LKH-3's values
+on 10 of 10 TSPLIB cases with seed 0 and 9 of 10 with seed 1 (``results/mtsp/README.md``).
 Alternatively the ``ortools`` engine warm-starts OR-Tools routing from the routes
 (:func:`tetherplan.heuristic.ortools.solve_ortools`).  Whatever the engine, the
 result is never worse than the input: the input is returned if nothing better was found.

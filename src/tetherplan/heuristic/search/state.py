@@ -169,8 +169,8 @@ class Search:
 
     def _places(self, seqs: list[IntArray]) -> tuple[IntArray, IntArray]:
         """Route and index in it of every target."""
-        where = np.empty(self.n, dtype=np.int64)
-        pos = np.empty(self.n, dtype=np.int64)
+        where = np.full(self.n, -1, dtype=np.int64)  # -1: on no route (the kernels then skip it)
+        pos = np.full(self.n, -1, dtype=np.int64)
         for k, seq in enumerate(seqs):
             where[seq[1:-1]] = k
             pos[seq[1:-1]] = np.arange(len(seq) - 2)
