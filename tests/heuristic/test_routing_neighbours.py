@@ -87,3 +87,32 @@ def test_long_local_search_never_worsens() -> None:
     out = routing.local_search(cost, 0, order)
     assert sorted(out) == sorted(order)
     assert tour_cost(cost, 0, out) < tour_cost(cost, 0, order)
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_tour_lists_read_off_global_lists_are_the_tours_own_lists(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    n, m = int(rng.integers(5, 90)), int(rng.integers(1, 4))
+    # integer points half the time: many equal distances, so the tie order is tested too
+    pts = rng.integers(0, 10, (n + m, 2)).astype(float) if seed % 2 else rng.random((n + m, 2))
+    full = np.ascontiguousarray(np.linalg.norm(pts[:, None] - pts[None], axis=2))
+    near = routing_neighbours.neighbour_lists(np.ascontiguousarray(full[:n, :n]), int(rng.integers(1, 25)))
+    size = int(rng.integers(2, n + 1))
+    nodes = np.array([n + int(rng.integers(m)), *rng.permutation(n)[: size - 1]], dtype=np.int64)  # depot first
+    block = routing_neighbours.sub_matrix(full, nodes)
+    local = np.full(n + m, -1, dtype=np.int64)
+    local[nodes] = np.arange(size)
+    k = int(rng.integers(1, 12))
+    got = routing_neighbours.tour_neighbour_lists(full, block, nodes, near, local, k)
+    assert np.array_equal(got, routing_neighbours.neighbour_lists(block, k))
+
+
+def test_a_long_tour_searched_with_global_lists_is_the_same_tour() -> None:
+    rng = np.random.default_rng(3)
+    pts = rng.random((160, 2))
+    full = np.ascontiguousarray(np.linalg.norm(pts[:, None] - pts[None], axis=2))
+    near = routing_neighbours.neighbour_lists(np.ascontiguousarray(full[:150, :150]), 20)
+    order = [int(v) for v in rng.permutation(150)[:90]]
+    assert routing.local_search(full, 155, order, near=near) == routing.local_search(full, 155, order)
+    kicked = routing.iterated_local_search(full, 155, order, kicks=15, seed=2, initial=order, near=near)
+    assert kicked == routing.iterated_local_search(full, 155, order, kicks=15, seed=2, initial=order)

@@ -53,19 +53,26 @@ MAX_MOVES = 100_000
 
 
 def local_search(
-    cost: FloatArray, start: int, order: list[int], max_moves: int = MAX_MOVES, long_tour: int = LONG_TOUR
+    cost: FloatArray,
+    start: int,
+    order: list[int],
+    max_moves: int = MAX_MOVES,
+    long_tour: int = LONG_TOUR,
+    near: IntArray | None = None,
 ) -> list[int]:
     """Best-improvement 2-opt and Or-opt on ``start, *order, start`` until no move improves.
 
     Each step applies the better of the best 2-opt move (reverse a stretch) and the
     best Or-opt move (move 1-3 consecutive nodes elsewhere, possibly reversed); the
     moves are scanned by the compiled kernel :func:`.routing_moves.local_search`.  Orders of
-    more than ``long_tour`` nodes use the neighbour-list search of :mod:`.routing_neighbours`.
+    more than ``long_tour`` nodes use the neighbour-list search of :mod:`.routing_neighbours`;
+    ``near`` (optional) holds neighbour lists of ``cost``'s first rows, from which the tour's
+    own lists are read faster (the same lists, :func:`.routing_neighbours.tour_neighbour_lists`).
     """
     if len(order) < 3:
         return list(order)
     if len(order) > long_tour:
-        long = _LongTour(cost, start, order)
+        long = _LongTour(cost, start, order, near)
         return long.order(long.descend(np.arange(long.size), np.arange(long.size), max_moves))
     tour = np.array([start, *order], dtype=np.int64)
     tour = routing_moves.local_search(np.ascontiguousarray(cost, dtype=np.float64), tour, EPS, max_moves)
@@ -75,11 +82,17 @@ def local_search(
 class _LongTour:
     """A long tour's nodes as local indices ``0 .. L-1`` (0 the depot), their costs and neighbour lists."""
 
-    def __init__(self, cost: FloatArray, start: int, order: list[int]) -> None:
+    def __init__(self, cost: FloatArray, start: int, order: list[int], near: IntArray | None = None) -> None:
         self.nodes = np.array([start, *order], dtype=np.int64)
         self.size = len(self.nodes)
-        self.cost = routing_neighbours.sub_matrix(np.asarray(cost, dtype=np.float64), self.nodes)
-        self.neigh = routing_neighbours.neighbour_lists(self.cost, NEIGHBOURS)
+        full = np.asarray(cost, dtype=np.float64)
+        self.cost = routing_neighbours.sub_matrix(full, self.nodes)
+        if near is None or near.shape[1] == 0:
+            self.neigh = routing_neighbours.neighbour_lists(self.cost, NEIGHBOURS)
+        else:
+            local = np.full(len(full), -1, dtype=np.int64)
+            local[self.nodes] = np.arange(self.size)
+            self.neigh = routing_neighbours.tour_neighbour_lists(full, self.cost, self.nodes, near, local, NEIGHBOURS)
 
     def descend(self, tour: IntArray, active: IntArray, max_moves: int = MAX_MOVES) -> IntArray:
         return routing_neighbours.local_search(self.cost, tour, self.neigh, active, EPS, max_moves)
@@ -90,7 +103,7 @@ class _LongTour:
     def order(self, tour: IntArray) -> list[int]:
         """The visiting order without the depot, read from the cycle ``tour``."""
         at = int(np.flatnonzero(tour == 0)[0])
-        return [int(self.nodes[v]) for v in np.roll(tour, -at)[1:]]
+        return self.nodes[np.roll(tour, -at)[1:]].tolist()
 
 
 def _bridge_cuts(size: int, rng: np.random.Generator) -> tuple[int, int, int]:
@@ -107,10 +120,12 @@ def _kick(tour: IntArray, rng: np.random.Generator) -> tuple[IntArray, IntArray]
     return kicked, ends
 
 
-def _iterated_long(cost: FloatArray, start: int, order: list[int], kicks: int, seed: int) -> list[int]:
+def _iterated_long(
+    cost: FloatArray, start: int, order: list[int], kicks: int, seed: int, near: IntArray | None = None
+) -> list[int]:
     """:func:`iterated_local_search` for tours above :data:`LONG_TOUR`: after each kick only the
     nodes at the new edges are re-examined."""
-    long = _LongTour(cost, start, order)
+    long = _LongTour(cost, start, order, near)
     everything = np.arange(long.size)
     best = long.descend(everything, everything)
     best_cost = long.length(best)
@@ -139,16 +154,18 @@ def iterated_local_search(
     seed: int = 0,
     initial: list[int] | None = None,
     long_tour: int = LONG_TOUR,
+    near: IntArray | None = None,
 ) -> list[int]:
     """Nearest neighbour (or ``initial``), local search, then ``kicks`` double-bridge rounds.
 
     A kicked tour is kept when its local optimum is strictly cheaper than the best so far.
     Tours of more than ``long_tour`` nodes are searched over neighbour lists
-    (:mod:`.routing_neighbours`), re-examining only the nodes at a kick's new edges.
+    (:mod:`.routing_neighbours`), re-examining only the nodes at a kick's new edges; ``near``
+    as in :func:`local_search`.
     """
     order = list(initial) if initial is not None else nearest_neighbour(cost, start, nodes)
     if len(order) > long_tour:
-        return _iterated_long(cost, start, order, kicks, seed)
+        return _iterated_long(cost, start, order, kicks, seed, near)
     best = local_search(cost, start, order, long_tour=long_tour)
     best_cost = tour_cost(cost, start, best)
     if len(best) < 8:

@@ -46,6 +46,79 @@ def sub_matrix(cost: FloatArray, nodes: IntArray) -> FloatArray:  # pragma: no c
     return out
 
 
+@njit(cache=True, nogil=True)
+def _nearest_in_row(cost: FloatArray, v: int, k: int, out: IntArray, keys: FloatArray) -> None:  # pragma: no cover
+    """Row ``v`` of :func:`neighbour_lists`: the ``k`` nearest other nodes, nearest first, ties by index."""
+    filled = 0
+    for u in range(cost.shape[0]):
+        if u == v:
+            continue
+        c = cost[v, u]
+        if filled == k and c >= keys[k - 1]:
+            continue
+        at = filled if filled < k else k - 1
+        while at > 0 and keys[at - 1] > c:
+            if at < k:
+                keys[at] = keys[at - 1]
+                out[v, at] = out[v, at - 1]
+            at -= 1
+        keys[at] = c
+        out[v, at] = u
+        if filled < k:
+            filled += 1
+
+
+@njit(cache=True, nogil=True)
+def tour_neighbour_lists(
+    full: FloatArray, cost: FloatArray, nodes: IntArray, near: IntArray, local: IntArray, k: int
+) -> IntArray:  # pragma: no cover - compiled
+    """:func:`neighbour_lists` of ``cost``, the block of ``full`` on ``nodes``, read off global lists.
+
+    ``near[v]`` (``v`` below ``near.shape[0]``: the targets) are :func:`neighbour_lists` rows
+    of ``full`` restricted to those nodes; ``local`` maps a node of ``full`` to its index in
+    ``nodes`` (-1 if absent).  For local node ``a``, the members of ``near[nodes[a]]`` in the
+    tour, with local node 0 (the depot, which ``near`` does not cover) added, are sorted by
+    (cost, local index); if the ``k``-th of them costs less than the last entry of
+    ``near[nodes[a]]``, every tour node at most as far is among them and the first ``k`` are
+    the exact row.  Otherwise (and for the depot) the row is scanned in full.  So the result
+    is :func:`neighbour_lists` ``(cost, k)`` exactly, in ``O(L k)`` for most rows instead of
+    ``O(L^2)``.
+    """
+    size = nodes.shape[0]
+    k = min(k, size - 1)
+    out = np.empty((size, k), dtype=np.int64)
+    keys = np.empty(k, dtype=np.float64)
+    width = near.shape[1]
+    cand = np.empty(width + 1, dtype=np.int64)
+    cand_cost = np.empty(width + 1, dtype=np.float64)
+    for a in range(size):
+        v = nodes[a]
+        if a == 0 or v >= near.shape[0] or width == 0:
+            _nearest_in_row(cost, a, k, out, keys)
+            continue
+        count = 0
+        for c in range(width + 1):
+            b = 0 if c == width else local[near[v, c]]  # the depot last
+            if b <= 0 and c < width:
+                continue
+            ce = cost[a, b]
+            at = count  # insertion by (cost, local index)
+            while at > 0 and (cand_cost[at - 1] > ce or (cand_cost[at - 1] == ce and cand[at - 1] > b)):
+                cand[at] = cand[at - 1]
+                cand_cost[at] = cand_cost[at - 1]
+                at -= 1
+            cand[at] = b
+            cand_cost[at] = ce
+            count += 1
+        # every node nearer to v than the far end of its global list is in that list
+        if count >= k and cand_cost[k - 1] < full[v, near[v, width - 1]]:
+            for j in range(k):
+                out[a, j] = cand[j]
+        else:
+            _nearest_in_row(cost, a, k, out, keys)
+    return out
+
+
 @njit(cache=True, nogil=True)  # routes are polished on threads (primal_dual/solve.py)
 def neighbour_lists(cost: FloatArray, k: int) -> IntArray:  # pragma: no cover - compiled
     """The ``k`` nearest other nodes of every node, nearest first (ties: lower index first).

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from ...instance import Instance
 from ...tours import cheapest_position, held_karp
-from ..routing import iterated_local_search, local_search
+from ..routing import LONG_TOUR, iterated_local_search, local_search
 from ..routing_neighbours import neighbour_lists
 from .granular import granular_pair_scan
 from .move_kernels import best_insertion, others_max, pair_scan, relocate_scan, swap_scan, two_opt_star_scan
@@ -34,6 +34,7 @@ REROUTE_EXACT = 10  # after each move, Held-Karp (about 2 ms) up to this many ta
 LONG_ROUTES = 50
 GRANULAR = 2500
 NEIGHBOURS = 20
+ROUTE_NEAR = 20  # global neighbours per target from which a long tour's 10 are read when they suffice
 
 
 Key = tuple[float, float]
@@ -63,6 +64,7 @@ class Search:
         self.stale: dict[tuple[int, int], tuple[int, int]] = {}  # pair -> versions with no improving move
         self.neighbours = neighbours if n > LONG_ROUTES * m else 0  # 0: always the full scans
         self._near: IntArray | None = None  # the granular neighbour lists, built on first use
+        self._targets_near: IntArray | None = None  # for re-routing long tours, built on first use
 
     # --- objective -----------------------------------------------------------------
     def tour_time(self, k: int, route: list[int]) -> float:
@@ -210,6 +212,14 @@ class Search:
         ]
 
     # --- routing -------------------------------------------------------------------
+    def _route_near(self, route: list[int]) -> IntArray | None:
+        """Neighbour lists of all targets, from which a long tour's own are read (the same lists, faster)."""
+        if len(route) <= LONG_TOUR:
+            return None
+        if self._targets_near is None:
+            self._targets_near = neighbour_lists(np.ascontiguousarray(self.dist[: self.n, : self.n]), ROUTE_NEAR)
+        return self._targets_near
+
     def reroute(self, k: int, kicks: int = 0, seed: int = 0, exact_limit: int = REROUTE_EXACT) -> None:
         """Re-route vehicle ``k`` (exact up to ``exact_limit``, else local search or ILS); keep if shorter."""
         route = self.routes[k]
@@ -219,9 +229,11 @@ class Search:
         if len(route) <= exact_limit:
             new = held_karp(self.dist, depot, route)[0]
         elif kicks > 0:
-            new = iterated_local_search(self.dist, depot, route, kicks=kicks, seed=seed, initial=route)
+            new = iterated_local_search(
+                self.dist, depot, route, kicks=kicks, seed=seed, initial=route, near=self._route_near(route)
+            )
         else:
-            new = local_search(self.dist, depot, route)
+            new = local_search(self.dist, depot, route, near=self._route_near(route))
         new_time = self.tour_time(k, new)
         if new_time < self.times[k] - TOL * max(1.0, self.times[k]):
             self.routes[k] = new
