@@ -116,3 +116,16 @@ def test_a_long_tour_searched_with_global_lists_is_the_same_tour() -> None:
     assert routing.local_search(full, 155, order, near=near) == routing.local_search(full, 155, order)
     kicked = routing.iterated_local_search(full, 155, order, kicks=15, seed=2, initial=order, near=near)
     assert kicked == routing.iterated_local_search(full, 155, order, kicks=15, seed=2, initial=order)
+
+
+def test_a_tour_node_the_global_lists_do_not_cover_falls_back_to_the_full_lists() -> None:
+    rng = np.random.default_rng(1)
+    pts = rng.integers(0, 6, (14, 2)).astype(float)  # 12 targets and 2 depots, many ties
+    full = np.ascontiguousarray(np.linalg.norm(pts[:, None] - pts[None], axis=2))
+    near = routing_neighbours.neighbour_lists(np.ascontiguousarray(full[:12, :12]), 3)
+    nodes = np.array([12, 3, 13, 7, 0, 9], dtype=np.int64)  # the second depot inside the tour
+    block = routing_neighbours.sub_matrix(full, nodes)
+    local = np.full(14, -1, dtype=np.int64)
+    local[nodes] = np.arange(len(nodes))
+    got = routing_neighbours.tour_neighbour_lists(full, block, nodes, near, local, 4)
+    assert np.array_equal(got, routing_neighbours.neighbour_lists(block, 4))

@@ -76,15 +76,20 @@ def tour_neighbour_lists(
 
     ``near[v]`` (``v`` below ``near.shape[0]``: the targets) are :func:`neighbour_lists` rows
     of ``full`` restricted to those nodes; ``local`` maps a node of ``full`` to its index in
-    ``nodes`` (-1 if absent).  For local node ``a``, the members of ``near[nodes[a]]`` in the
-    tour, with local node 0 (the depot, which ``near`` does not cover) added, are sorted by
-    (cost, local index); if the ``k``-th of them costs less than the last entry of
-    ``near[nodes[a]]``, every tour node at most as far is among them and the first ``k`` are
-    the exact row.  Otherwise (and for the depot) the row is scanned in full.  So the result
-    is :func:`neighbour_lists` ``(cost, k)`` exactly, in ``O(L k)`` for most rows instead of
-    ``O(L^2)``.
+    ``nodes`` (-1 if absent).  ``nodes[0]`` is the depot; the others must be distinct and
+    covered by ``near`` (if one is not, the lists are computed in full).
+
+    For local node ``a``, the members of ``near[nodes[a]]`` in the tour, with local node 0
+    (the depot, which ``near`` does not cover) added, are sorted by (cost, local index); if
+    the ``k``-th of them costs less than the last entry of ``near[nodes[a]]``, every tour
+    node at most as far is among them and the first ``k`` are the exact row.  Otherwise (and
+    for the depot) the row is scanned in full.  So the result is :func:`neighbour_lists`
+    ``(cost, k)`` exactly, in ``O(L k)`` for most rows instead of ``O(L^2)``.
     """
     size = nodes.shape[0]
+    for a in range(1, size):
+        if nodes[a] >= near.shape[0]:  # a node past the depot that near does not cover
+            return neighbour_lists(cost, k)
     k = min(k, size - 1)
     out = np.empty((size, k), dtype=np.int64)
     keys = np.empty(k, dtype=np.float64)
@@ -132,23 +137,7 @@ def neighbour_lists(cost: FloatArray, k: int) -> IntArray:  # pragma: no cover -
     out = np.empty((size, k), dtype=np.int64)
     keys = np.empty(k, dtype=np.float64)
     for v in range(size):
-        filled = 0
-        for u in range(size):
-            if u == v:
-                continue
-            c = cost[v, u]
-            if filled == k and c >= keys[k - 1]:
-                continue
-            at = filled if filled < k else k - 1
-            while at > 0 and keys[at - 1] > c:
-                if at < k:
-                    keys[at] = keys[at - 1]
-                    out[v, at] = out[v, at - 1]
-                at -= 1
-            keys[at] = c
-            out[v, at] = u
-            if filled < k:
-                filled += 1
+        _nearest_in_row(cost, v, k, out, keys)
     return out
 
 
