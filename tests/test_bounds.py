@@ -92,9 +92,13 @@ def test_bound_command_setpart_options(tmp_path, capsys):
     path = tmp_path / "i.json"
     assert main(["generate", "--targets", "8", "--vehicles", "2", "--seed", "4", "--out", str(path)]) == 0
     capsys.readouterr()
-    args = ["bound", str(path), "--json", "--no-mdtsp", "--no-lp", "--subset-rows", "--recheck-walks"]
-    assert main(args) == 0
-    found = json.loads(capsys.readouterr().out)
     opt = solve_brute(read_instance(path)).makespan
-    assert found["setpart"]["value"] <= opt * (1 + 1e-9)
-    assert found["best"] >= found["setpart"]["value"]
+    base = ["bound", str(path), "--json", "--no-mdtsp", "--no-lp"]
+    for extra in (["--subset-rows", "--recheck-walks"], ["--dssr", "--label-cap", "5000"]):
+        assert main(base + extra) == 0
+        found = json.loads(capsys.readouterr().out)
+        assert found["setpart"]["value"] <= opt * (1 + 1e-9)
+        assert found["best"] >= found["setpart"]["value"]
+    assert main([*base, "--label-cap", "0"]) != 0
+    err = capsys.readouterr().err.strip()
+    assert "--label-cap must be positive" in err and len(err.splitlines()) == 1

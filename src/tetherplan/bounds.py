@@ -100,10 +100,13 @@ def setpart_lower_bound(
     progress: bool = False,
     recheck_walks: bool = False,
     subset_rows: bool = False,
+    dssr: bool = False,
+    label_cap: int | None = None,
 ) -> dict[str, Any]:
     """The set-partitioning bound, started from ``lower`` and from the ``relaxed`` plan (its
     makespan the top of the search, its routes the first columns); ``value`` is always proven.
-    ``recheck_walks``, ``subset_rows``: see :func:`tetherplan.exact.setpart.setpart_bound`."""
+    ``recheck_walks``, ``subset_rows``, ``dssr``, ``label_cap``: see
+    :func:`tetherplan.exact.setpart.setpart_bound`."""
     from .exact.setpart import setpart_bound
     from .heuristic.relaxed import relaxed_routes
 
@@ -121,6 +124,8 @@ def setpart_lower_bound(
         progress=progress,
         recheck_walks=recheck_walks,
         subset_rows=subset_rows,
+        dssr=dssr,
+        label_cap=label_cap,
     )
     return {**res.to_dict(), "incumbent": upper}
 
@@ -139,6 +144,8 @@ def lower_bounds(
     progress: bool = False,
     recheck_walks: bool = False,
     subset_rows: bool = False,
+    dssr: bool = False,
+    label_cap: int | None = None,
 ) -> dict[str, Any]:
     """Compute the valid lower bounds asked for, plus ``best``.
 
@@ -159,8 +166,10 @@ def lower_bounds(
         the best of the other bounds.
     progress : bool
         Log the set-partitioning search's trials at INFO level (``tetherplan -v bound``).
-    recheck_walks, subset_rows : bool
+    recheck_walks, subset_rows, dssr : bool
         The set-partitioning search's options of these names (:func:`tetherplan.exact.setpart.setpart_bound`).
+    label_cap : int, optional
+        Its labels per exact pricing call (same function).
 
     Returns
     -------
@@ -186,6 +195,8 @@ def lower_bounds(
             progress=progress,
             recheck_walks=recheck_walks,
             subset_rows=subset_rows,
+            dssr=dssr,
+            label_cap=label_cap,
         )
     if mdtsp:
         start = _best(found, BOUNDS)

@@ -228,6 +228,8 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 def _cmd_bound(args: argparse.Namespace) -> int:
     from .bounds import lower_bounds
 
+    if args.label_cap is not None and args.label_cap < 1:
+        raise _bad(f"--label-cap must be positive, got {args.label_cap}")
     instance = _load(args)
     found = lower_bounds(
         instance,
@@ -241,6 +243,8 @@ def _cmd_bound(args: argparse.Namespace) -> int:
         progress=args.verbose,
         recheck_walks=args.recheck_walks,
         subset_rows=args.subset_rows,
+        dssr=args.dssr,
+        label_cap=args.label_cap,
     )
     if args.json:
         _print_json(found)
@@ -412,6 +416,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--recheck-walks", action="store_true", help="setpart: drop the walks once where the master turns feasible"
+    )
+    p.add_argument(
+        "--dssr", action="store_true", help="setpart: elementary master, ng-sets grown by the walks' cycles (DSSR)"
+    )
+    p.add_argument(
+        "--label-cap", type=int, metavar="N", help="setpart: labels per exact pricing call (default 20 000 000)"
     )
     p.add_argument("--solver", default="highs", metavar="NAME", help="Pyomo LP solver (default highs)")
     p.add_argument(

@@ -140,6 +140,16 @@ def test_a_label_cap_closing_the_interval_is_not_convergence(monkeypatch: pytest
     assert b.value <= solve_brute(inst).makespan * (1 + 1e-9) + 1e-9
 
 
+def test_the_label_cap_parameter_caps_the_exact_pricing() -> None:
+    inst = mixed(12, 2, 5)
+    b = setpart_bound(inst, time_limit=60.0, label_cap=30)  # as the monkeypatched cap above
+    assert b.status == "label_cap"
+    assert any(t.outcome == "unproven" for t in b.trials)
+    assert b.value <= solve_brute(inst).makespan * (1 + 1e-9) + 1e-9
+    with pytest.raises(TetherplanError, match="label_cap"):
+        setpart_bound(inst, label_cap=0)
+
+
 def test_rechecking_walks_keeps_the_bound_valid(monkeypatch: pytest.MonkeyPatch) -> None:
     from tetherplan.exact.setpart.master import Master
 

@@ -353,6 +353,7 @@ def setpart_bound(
     progress: bool = False,
     recheck_walks: bool = False,
     subset_rows: bool = False,
+    label_cap: int | None = None,
 ) -> SetPartBound:
     """Lower bound on the optimal makespan (tethers ignored) by column generation over ``T``.
 
@@ -391,6 +392,10 @@ def setpart_bound(
         Where a trial's master turns feasible, add the subset-row cuts over three targets that its
         solution violates (:mod:`.cuts`, up to ``MAX_CUTS``) and go on; the pricing then charges
         their duals (the certificate records cuts and charges).  Off by default.
+    label_cap : int, optional
+        Labels per exact pricing call (default ``EXACT_LABEL_CAP``; a call is also capped by the
+        time left).  A capped call gives a valid, weaker pricing bound, so a trial it leaves
+        open is never reported as proven.
 
     Returns
     -------
@@ -398,6 +403,8 @@ def setpart_bound(
         The bound, its certificate and the search's statistics.
     """
     del seed  # deterministic
+    if label_cap is not None and label_cap < 1:
+        raise TetherplanError(f"setpart_bound: label_cap must be positive, got {label_cap}")
     start = time.perf_counter()
     log = logger.info if progress else logger.debug
     deadline = start + (time_limit if time_limit is not None else float("inf"))
@@ -413,6 +420,7 @@ def setpart_bound(
     search = ColumnSearch(
         instance, ng_size, deadline, log, dssr, pooled=True, recheck_walks=recheck_walks, cuts=subset_rows
     )
+    search.label_cap = label_cap
     search.seed([list(r) for r in routes or []])
     lo, hi, cert, status, trials = lp_search(search, lo, hi, tol=tol, start=start)
     return SetPartBound(
