@@ -194,7 +194,7 @@ def test_columns_after_a_cut_get_their_coefficients() -> None:
 
 
 def test_uncharged_grouping_gives_the_plain_join() -> None:
-    from tetherplan.exact.setpart.bidir import NO_BUDGET, group_by_parity, join_charged, join_halves
+    from tetherplan.exact.setpart.bidir import NO_BUDGET, group_by_parity, join_halves, node_groups
     from tetherplan.exact.setpart.completion import completion_tables
     from tetherplan.exact.setpart.labeling import label_routes
 
@@ -209,9 +209,9 @@ def test_uncharged_grouping_gives_the_plain_join() -> None:
         )  # fmt: skip
         node, time, lab_prize, lab_mask, proc_ids, par = out[0], out[2], out[8], out[9], out[10], out[11]
         args = (pricer.cost, node, time, lab_prize, lab_mask, pricer.ng_pos, proc_ids, inst.n, t / 2, t, -1.0)
-        plain = join_halves(*args)
+        plain = join_halves(*args, *node_groups(node, proc_ids, inst.n))
         groups = group_by_parity(node, par, proc_ids, inst.n)
         assert np.array_equal(np.sort(groups[0]), np.sort(proc_ids))  # every processed label, once
-        grouped = join_charged(*args, par, np.zeros(1), NO_BUDGET, *groups)
+        grouped = join_halves(*args, par, np.zeros(1), NO_BUDGET, *groups)
         assert grouped[0] == plain[0]
         assert np.array_equal(grouped[1], plain[1]) and not grouped[4]

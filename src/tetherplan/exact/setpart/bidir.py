@@ -32,6 +32,8 @@ the heap, and its bound covers the rest of ``P``.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numba import njit
 
@@ -70,7 +72,7 @@ def _prefix_max(
 
 def group_by_parity(node: np.ndarray, par: np.ndarray, proc_ids: np.ndarray, n: int) -> tuple[np.ndarray, ...]:
     """The processed labels sorted by (node, parities), in processing order within a group, for
-    :func:`join_charged`: labels, group starts, each group's parities, each node's first group."""
+    :func:`join_halves`: labels, group starts, each group's parities, each node's first group."""
     keys_node, keys_par = node[proc_ids], par[proc_ids]
     order = np.lexsort((np.arange(len(proc_ids)), keys_par, keys_node))
     s_lab = proc_ids[order]
@@ -84,7 +86,40 @@ def group_by_parity(node: np.ndarray, par: np.ndarray, proc_ids: np.ndarray, n: 
 
 
 @njit(cache=True)
-def join_charged(
+def _by_node(node: np.ndarray, proc_ids: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The processed labels by node (a counting sort, processing order within a node) and the
+    nodes' starts."""
+    count = np.zeros(n + 1, dtype=np.int64)
+    for q in range(proc_ids.shape[0]):
+        count[node[proc_ids[q]] + 1] += 1
+    start = np.cumsum(count)  # start[j] .. start[j + 1]: processed labels at j, by time
+    fill = start[:-1].copy()
+    s_lab = np.empty(proc_ids.shape[0], dtype=np.int64)
+    for q in range(proc_ids.shape[0]):  # processing order is non-decreasing in time
+        lab = proc_ids[q]
+        s_lab[fill[node[lab]]] = lab
+        fill[node[lab]] += 1
+    return s_lab, start.astype(np.int64)
+
+
+def node_groups(node: np.ndarray, proc_ids: np.ndarray, n: int) -> tuple[Any, ...]:
+    """The charge and grouping arguments of :func:`join_halves` without subset-row charges: no
+    parities, no charges, no budget, one group per target."""
+    s_lab, start = _by_node(node, proc_ids, n)
+    no_par = np.zeros(node.shape[0], dtype=np.int64)
+    return no_par, np.zeros(1), NO_BUDGET, s_lab, start, np.zeros(n, dtype=np.int64), np.arange(n + 1, dtype=np.int64)
+
+
+def parity_groups(
+    node: np.ndarray, par: np.ndarray, proc_ids: np.ndarray, n: int, sigma: np.ndarray, budget: int
+) -> tuple[Any, ...]:
+    """The charge and grouping arguments of :func:`join_halves` under subset-row charges ``sigma``:
+    the labels' parities, the charges, the budget, groups by target and parities."""
+    return (par, sigma, int(budget), *group_by_parity(node, par, proc_ids, n))
+
+
+@njit(cache=True)
+def join_halves(
     cost: np.ndarray,
     node: np.ndarray,
     time: np.ndarray,
@@ -104,9 +139,22 @@ def join_charged(
     g_par: np.ndarray,
     node_g: np.ndarray,
 ) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, bool]:
-    """:func:`join_halves` under subset-row charges, the backward labels of a target grouped by
-    their parities (:func:`group_by_parity`): within a group the pair's charge is one number, so
-    each group's prefix maximum of prizes gives the best pair at once, as without charges."""
+    """Best joins of processed forward labels (``time <= half``) with processed backward labels.
+
+    The backward labels come in groups (:func:`node_groups` without subset-row charges, one per
+    target; :func:`parity_groups` with them, by target and parities): within a group the pair's
+    charge is one number, so each group's prefix maximum of prizes gives the best pair at once.
+    Past ``budget`` groups and pairs the rest count by a bound and ``cut_short`` is set.
+
+    Returns
+    -------
+    best : float
+        The largest joined prize (``-inf`` when no pair fits).
+    vals, fwd, bwd : ndarray
+        For every forward label with a join above ``theta``: the joined prize and the two labels.
+    cut_short : bool
+        True when the budget stopped the exact scan (``best`` is still an upper bound).
+    """
     s_time, s_pmax, s_arg, g_max = _prefix_max(s_lab, g_start, time, prize)
     best = -np.inf
     vals = np.empty(proc_ids.shape[0])
@@ -189,61 +237,3 @@ def join_charged(
                 bwd[n_out] = arg
                 n_out += 1
     return best, vals[:n_out], fwd[:n_out], bwd[:n_out], cut_short
-
-
-@njit(cache=True)
-def join_halves(
-    cost: np.ndarray,
-    node: np.ndarray,
-    time: np.ndarray,
-    prize: np.ndarray,
-    mask: np.ndarray,
-    ng_pos: np.ndarray,
-    proc_ids: np.ndarray,
-    n: int,
-    half: float,
-    t_max: float,
-    theta: float,
-) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, bool]:
-    """Best joins of processed forward labels (``time <= half``) with processed backward labels,
-    without subset-row charges (:func:`join_charged` with one group per target).
-
-    Returns
-    -------
-    best : float
-        The largest joined prize (``-inf`` when no pair fits).
-    vals, fwd, bwd : ndarray
-        For every forward label with a join above ``theta``: the joined prize and the two labels.
-    cut_short : bool
-        Always False here (no charges, no budget).
-    """
-    count = np.zeros(n + 1, dtype=np.int64)
-    for q in range(proc_ids.shape[0]):
-        count[node[proc_ids[q]] + 1] += 1
-    start = np.cumsum(count)  # start[j] .. start[j + 1]: processed labels at j, by time
-    fill = start[:-1].copy()
-    s_lab = np.empty(proc_ids.shape[0], dtype=np.int64)
-    for q in range(proc_ids.shape[0]):  # processing order is non-decreasing in time
-        lab = proc_ids[q]
-        s_lab[fill[node[lab]]] = lab
-        fill[node[lab]] += 1
-    return join_charged(
-        cost,
-        node,
-        time,
-        prize,
-        mask,
-        ng_pos,
-        proc_ids,
-        n,
-        half,
-        t_max,
-        theta,
-        np.zeros(node.shape[0], dtype=np.int64),  # no parities
-        np.zeros(1),  # no charges
-        NO_BUDGET,
-        s_lab,
-        start.astype(np.int64),
-        np.zeros(n, dtype=np.int64),
-        np.arange(n + 1, dtype=np.int64),
-    )

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...instance import Instance
-from .bidir import JOIN_BUDGET, group_by_parity, join_charged, join_halves
+from .bidir import JOIN_BUDGET, join_halves, node_groups, parity_groups
 from .completion import MAX_NG, completion_tables, ng_neighbourhoods, ng_tables
 from .cuts import RowCuts
 from .labeling import label_routes
@@ -237,10 +237,10 @@ class VehiclePricer:
                 float(theta),
             )
             if bool(np.any(rows.sigma > 0.0)):  # charged: pairs grouped by the backward labels' parities
-                groups = group_by_parity(node, par, proc_ids, len(gain))
-                joined, vals, fwd, bwd, cut_short = join_charged(*args, par, rows.sigma, int(join_budget), *groups)
+                groups = parity_groups(node, par, proc_ids, len(gain), rows.sigma, join_budget)
             else:
-                joined, vals, fwd, bwd, cut_short = join_halves(*args)
+                groups = node_groups(node, proc_ids, len(gain))
+            joined, vals, fwd, bwd, cut_short = join_halves(*args, *groups)
             ub = max(float(ub), float(joined))
             complete = complete and not cut_short  # like a label cap: valid bound, columns may be missing
             for q in np.argsort(-vals, kind="stable")[:max_routes]:
