@@ -69,8 +69,8 @@ def main() -> None:
         pooled=True,
         recheck_walks=args.recheck_walks,
         cuts=args.cuts,
+        label_cap=args.label_cap,
     )
-    search.label_cap = args.label_cap
     search.seed([list(r) for r in routes])
     started = time.perf_counter()
     trial, cert = search.trial(args.makespan)

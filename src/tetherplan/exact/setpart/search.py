@@ -50,13 +50,14 @@ class ColumnSearch:
         pooled: bool = False,
         recheck_walks: bool = False,
         cuts: bool = False,
+        label_cap: int | None = None,
     ) -> None:
         self.instance = instance
         self.use_dssr = dssr
         self.recheck_walks = recheck_walks
         self.use_cuts = cuts
         self.rows = RowCuts.none(instance.n)  # the master's subset-row cuts and their last charges
-        self.label_cap: int | None = None  # labels per exact call (None: EXACT_LABEL_CAP)
+        self.label_cap = EXACT_LABEL_CAP if label_cap is None else label_cap  # labels per exact call
         # interchangeable vehicles (same depot and speed: the same travel times) share one pricer,
         # so one call prices them all (and DSSR grows their ng-sets together)
         self.twin = twin_of(instance)
@@ -125,15 +126,14 @@ class ColumnSearch:
         """Exact pricing of vehicle ``k`` (its ``ub`` bounds every route's prize), with a label cap
         that the time left can afford at the label rate measured so far: a capped call still
         returns a valid, weaker bound (:mod:`.labeling`), and the deadline is kept."""
-        base = EXACT_LABEL_CAP if self.label_cap is None else self.label_cap
-        cap = base
+        cap = self.label_cap
         left = self.deadline - time.perf_counter()
         if self.label_rate is not None and np.isfinite(left):
-            cap = int(min(base, max(MIN_LABEL_CAP, self.label_rate * left / self.round_calls)))
+            cap = int(min(self.label_cap, max(MIN_LABEL_CAP, self.label_rate * left / self.round_calls)))
         t0 = time.perf_counter()
         res = self.pricers[k].price(np.maximum(prize, 0.0), t, theta, label_cap=cap, cuts=self.rows)
         spent = time.perf_counter() - t0
-        self.cut_short |= cap < base and not res.complete
+        self.cut_short |= cap < self.label_cap and not res.complete
         if res.labels > 10_000 and spent > 0:
             rate = res.labels / spent
             self.label_rate = rate if self.label_rate is None else min(self.label_rate, rate)
@@ -418,9 +418,16 @@ def setpart_bound(
         raise TetherplanError(f"setpart_bound: upper {hi} is below the lower bound {lo} (or not finite)")
     lower_start, upper_start = lo, hi
     search = ColumnSearch(
-        instance, ng_size, deadline, log, dssr, pooled=True, recheck_walks=recheck_walks, cuts=subset_rows
+        instance,
+        ng_size,
+        deadline,
+        log,
+        dssr,
+        pooled=True,
+        recheck_walks=recheck_walks,
+        cuts=subset_rows,
+        label_cap=label_cap,
     )
-    search.label_cap = label_cap
     search.seed([list(r) for r in routes or []])
     lo, hi, cert, status, trials = lp_search(search, lo, hi, tol=tol, start=start)
     return SetPartBound(
