@@ -100,10 +100,8 @@ def test_tour_lists_read_off_global_lists_are_the_tours_own_lists(seed: int) -> 
     size = int(rng.integers(2, n + 1))
     nodes = np.array([n + int(rng.integers(m)), *rng.permutation(n)[: size - 1]], dtype=np.int64)  # depot first
     block = routing_neighbours.sub_matrix(full, nodes)
-    local = np.full(n + m, -1, dtype=np.int64)
-    local[nodes] = np.arange(size)
     k = int(rng.integers(1, 12))
-    got = routing_neighbours.tour_neighbour_lists(full, block, nodes, near, local, k)
+    got = routing_neighbours.tour_neighbour_lists(full, block, nodes, near, k)
     assert np.array_equal(got, routing_neighbours.neighbour_lists(block, k))
 
 
@@ -125,7 +123,5 @@ def test_a_tour_node_the_global_lists_do_not_cover_falls_back_to_the_full_lists(
     near = routing_neighbours.neighbour_lists(np.ascontiguousarray(full[:12, :12]), 3)
     nodes = np.array([12, 3, 13, 7, 0, 9], dtype=np.int64)  # the second depot inside the tour
     block = routing_neighbours.sub_matrix(full, nodes)
-    local = np.full(14, -1, dtype=np.int64)
-    local[nodes] = np.arange(len(nodes))
-    got = routing_neighbours.tour_neighbour_lists(full, block, nodes, near, local, 4)
+    got = routing_neighbours.tour_neighbour_lists(full, block, nodes, near, 4)
     assert np.array_equal(got, routing_neighbours.neighbour_lists(block, 4))

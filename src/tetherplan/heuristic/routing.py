@@ -87,12 +87,10 @@ class _LongTour:
         self.size = len(self.nodes)
         full = np.asarray(cost, dtype=np.float64)
         self.cost = routing_neighbours.sub_matrix(full, self.nodes)
-        if near is None or near.shape[1] == 0:
+        if near is None:
             self.neigh = routing_neighbours.neighbour_lists(self.cost, NEIGHBOURS)
         else:
-            local = np.full(len(full), -1, dtype=np.int64)
-            local[self.nodes] = np.arange(self.size)
-            self.neigh = routing_neighbours.tour_neighbour_lists(full, self.cost, self.nodes, near, local, NEIGHBOURS)
+            self.neigh = routing_neighbours.tour_neighbour_lists(full, self.cost, self.nodes, near, NEIGHBOURS)
 
     def descend(self, tour: IntArray, active: IntArray, max_moves: int = MAX_MOVES) -> IntArray:
         return routing_neighbours.local_search(self.cost, tour, self.neigh, active, EPS, max_moves)

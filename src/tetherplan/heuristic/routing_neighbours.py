@@ -70,14 +70,13 @@ def _nearest_in_row(cost: FloatArray, v: int, k: int, out: IntArray, keys: Float
 
 @njit(cache=True, nogil=True)
 def tour_neighbour_lists(
-    full: FloatArray, cost: FloatArray, nodes: IntArray, near: IntArray, local: IntArray, k: int
+    full: FloatArray, cost: FloatArray, nodes: IntArray, near: IntArray, k: int
 ) -> IntArray:  # pragma: no cover - compiled
     """:func:`neighbour_lists` of ``cost``, the block of ``full`` on ``nodes``, read off global lists.
 
     ``near[v]`` (``v`` below ``near.shape[0]``: the targets) are :func:`neighbour_lists` rows
-    of ``full`` restricted to those nodes; ``local`` maps a node of ``full`` to its index in
-    ``nodes`` (-1 if absent).  ``nodes[0]`` is the depot; the others must be distinct and
-    covered by ``near`` (if one is not, the lists are computed in full).
+    of ``full`` restricted to those nodes.  ``nodes[0]`` is the depot; the others must be
+    distinct and covered by ``near`` (if one is not, the lists are computed in full).
 
     For local node ``a``, the members of ``near[nodes[a]]`` in the tour, with local node 0
     (the depot, which ``near`` does not cover) added, are sorted by (cost, local index); if
@@ -90,6 +89,9 @@ def tour_neighbour_lists(
     for a in range(1, size):
         if nodes[a] >= near.shape[0]:  # a node past the depot that near does not cover
             return neighbour_lists(cost, k)
+    local = np.full(full.shape[0], -1, dtype=np.int64)  # a node of full -> its index in nodes
+    for a in range(size):
+        local[nodes[a]] = a
     k = min(k, size - 1)
     out = np.empty((size, k), dtype=np.int64)
     keys = np.empty(k, dtype=np.float64)
@@ -98,7 +100,7 @@ def tour_neighbour_lists(
     cand_cost = np.empty(width + 1, dtype=np.float64)
     for a in range(size):
         v = nodes[a]
-        if a == 0 or v >= near.shape[0] or width == 0:
+        if a == 0 or width == 0:  # the depot, or no global lists
             _nearest_in_row(cost, a, k, out, keys)
             continue
         count = 0
