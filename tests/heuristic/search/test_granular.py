@@ -10,9 +10,9 @@ from tetherplan.errors import TetherplanError
 from tetherplan.heuristic.routing_neighbours import neighbour_lists, sub_matrix
 from tetherplan.heuristic.search import state
 from tetherplan.heuristic.search.granular import granular_pair_scan
-from tetherplan.heuristic.search.ils import LONG_ROUTE_ACCEPT, LONG_ROUTES, ImproveParams, improve_routes
+from tetherplan.heuristic.search.ils import LONG_ROUTE_ACCEPT, ImproveParams, improve_routes
 from tetherplan.heuristic.search.move_kernels import pair_scan
-from tetherplan.heuristic.search.state import Search
+from tetherplan.heuristic.search.state import LONG_ROUTES, Search
 
 
 def _scan(search: Search, p: int, q: int, neighbours: int) -> tuple[tuple[float, float, int], ...]:

@@ -49,7 +49,7 @@ from numpy.typing import NDArray
 from ...errors import TetherplanError
 from ...instance import Instance
 from ..routing import EXACT_LIMIT
-from .state import LONG_ROUTES, NEIGHBOURS, Search, better
+from .state import NEIGHBOURS, Search, better, long_routes
 
 log = logging.getLogger(__name__)
 
@@ -129,7 +129,7 @@ class ImproveParams:
         """The annealing temperature ``accept`` for ``n`` targets and ``m`` vehicles (``None`` resolved)."""
         if self.accept is not None:
             return self.accept
-        return LONG_ROUTE_ACCEPT if n > LONG_ROUTES * m else 0.0
+        return LONG_ROUTE_ACCEPT if long_routes(n, m) else 0.0
 
 
 @dataclass(frozen=True)

@@ -40,6 +40,12 @@ ROUTE_NEAR = 20  # global neighbours per target from which a long tour's 10 are 
 Key = tuple[float, float]
 
 
+def long_routes(n: int, m: int) -> bool:
+    """Whether ``n`` targets on ``m`` vehicles make long routes (more than LONG_ROUTES per vehicle):
+    the granular scans and, by default, annealing (:class:`.ils.ImproveParams`) apply."""
+    return n > LONG_ROUTES * m
+
+
 def better(a: Key, b: Key) -> bool:
     """Whether objective ``a`` is lexicographically better than ``b`` (never by upward makespan drift)."""
     tol = TOL * max(1.0, abs(b[0]))
@@ -62,7 +68,7 @@ class Search:
         self.moves = 0
         self.version = [0] * m  # bumped whenever a route changes
         self.stale: dict[tuple[int, int], tuple[int, int]] = {}  # pair -> versions with no improving move
-        self.neighbours = neighbours if n > LONG_ROUTES * m else 0  # 0: always the full scans
+        self.neighbours = neighbours if long_routes(n, m) else 0  # 0: always the full scans
         self._near: IntArray | None = None  # the granular neighbour lists, built on first use
         self._targets_near: IntArray | None = None  # for re-routing long tours, built on first use
 
