@@ -271,5 +271,5 @@ def granular_pair_scan(
         swap = _swap(dist, serv, near, where, pos, sp, sq, p, q, t_p, t_q, speed[p], speed[q], base_pq, others)
     tails = none
     if r or s:
-        tails = _tails(dist, dist_t, serv, near, where, pos, sp, sq, q, speed[p], speed[q], base_pq, others)
+        tails = _tails(*args, sp, sq, q, speed[p], speed[q], base_pq, others)
     return move_pq, move_qp, swap, tails
