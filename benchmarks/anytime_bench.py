@@ -45,15 +45,22 @@ from tetherplan.report import to_markdown
 ROOT = Path(__file__).resolve().parent.parent
 FIELDS = ["suite", "instance", "n", "m", "seed", "method", "budget_s", "makespan", "runtime_s"]
 FIELDS += ["reference", "ratio", "lower", "upper", "to_lower", "to_upper"]
+# the work a time-limited run got done: a run that got less (a slower machine, another job) can end
+# elsewhere, so these say whether two runs of one row are comparable
+WORK = ["relax_rounds", "search_rounds", "evaluations"]
+FIELDS += WORK
 
 
-def _run(inst: Instance, method: str, budget: float | None, seed: int) -> tuple[float, float]:
+def _run(inst: Instance, method: str, budget: float | None, seed: int) -> tuple[float, float, dict]:
+    """Makespan, seconds and (anytime runs) the work counts of :data:`WORK` of one solve."""
     start = time.perf_counter()
     if method == "relaxed":
         plan = solve(inst, "relaxed", seed=seed, improve=budget)
+        work = {"relax_rounds": plan.stats["improve_rounds"]} if budget else {}
     else:
         plan = solve(inst, "improved", seed=seed, time_limit=budget)
-    return plan.makespan, time.perf_counter() - start
+        work = {k: plan.stats[k] for k in WORK} if budget is not None else {}
+    return plan.makespan, time.perf_counter() - start, work
 
 
 def _restart(inst: Instance, budget: float, restart: int) -> tuple[float, float]:
@@ -76,9 +83,9 @@ def paper(
     for n, m in sizes:
         for seed in seeds:
             inst = generate_instance(n, m, seed)
-            ref, ref_s = _run(inst, "relaxed", seconds, 0)
+            ref, ref_s, ref_work = _run(inst, "relaxed", seconds, 0)
             base = dict(suite="paper", instance=inst.name, n=n, m=m, seed=seed, reference=ref)
-            row = {"method": "relaxed-improve", "budget_s": seconds, "makespan": ref, "runtime_s": ref_s}
+            row = {"method": "relaxed-improve", "budget_s": seconds, "makespan": ref, "runtime_s": ref_s, **ref_work}
             writer.writerow({**base, **row})
             for r in restarts or []:
                 ms, secs = _restart(inst, seconds, r)
@@ -87,9 +94,10 @@ def paper(
                 writer.writerow({**base, **row})
                 print(inst.name, label, f"{ms:.4f}", f"{ms / ref:.4f}", f"{secs:.1f}s", flush=True)
             for budget in () if restarts else (None, seconds):
-                ms, secs = _run(inst, "improved", budget, 0)
+                ms, secs, work = _run(inst, "improved", budget, 0)
                 label = "improved" if budget is None else "improved-anytime"
                 row = {"method": label, "budget_s": budget or "", "makespan": ms, "runtime_s": secs, "ratio": ms / ref}
+                row.update(work)
                 writer.writerow({**base, **row})
                 print(inst.name, label, f"{ms:.4f}", f"{ms / ref:.4f}", f"{secs:.1f}s", flush=True)
 
@@ -101,9 +109,9 @@ def gaps(writer: csv.DictWriter, seconds: float, certified: Path) -> None:
         inst = generate_instance(n, m, seed, name=str(row.instance))
         base = dict(suite="gaps", instance=row.instance, n=n, m=m, seed=seed, lower=row.lower, upper=row.upper)
         for budget in (None, seconds):
-            ms, secs = _run(inst, "improved", budget, 0)
+            ms, secs, work = _run(inst, "improved", budget, 0)
             label = "improved" if budget is None else "improved-anytime"
-            out = dict(method=label, budget_s=budget or "", makespan=ms, runtime_s=secs)
+            out = dict(method=label, budget_s=budget or "", makespan=ms, runtime_s=secs, **work)
             writer.writerow({**base, **out, "to_lower": ms / row.lower, "to_upper": ms / row.upper})
             print(row.instance, label, f"{ms:.4f}", f"{ms / row.lower:.4f}", f"{secs:.1f}s", flush=True)
 

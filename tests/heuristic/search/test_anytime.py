@@ -63,3 +63,17 @@ def test_more_rounds_never_hurt_on_a_fixed_seed() -> None:
 def test_bad_parameters_are_refused(bad: dict) -> None:
     with pytest.raises(TetherplanError):
         AnytimeParams(**bad)
+
+
+def test_progress_is_logged_at_info(caplog: pytest.LogCaptureFixture) -> None:
+    """The stages, each new incumbent and the end go to the log (the CLI shows them with -v)."""
+    inst = generate_instance(20, 3, 1)
+    with caplog.at_level("INFO", logger="tetherplan.heuristic.search"):
+        res = anytime_search(inst, AnytimeParams(seed=0, rounds=5, relax_rounds=5))
+    lines = [r.getMessage() for r in caplog.records]
+    assert any(line.startswith("anytime: tether-free routes") for line in lines)
+    assert any(line.startswith("anytime: resolved") for line in lines)
+    assert lines[-1].startswith(f"anytime: {res.makespan:.6g} after ")
+    incumbents = [float(line.split()[3]) for line in lines if line.startswith("anytime: new incumbent")]
+    assert incumbents == sorted(incumbents, reverse=True)  # each one shorter than the last
+    assert not incumbents or incumbents[-1] == pytest.approx(res.makespan, rel=1e-5)

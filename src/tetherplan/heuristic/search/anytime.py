@@ -22,6 +22,7 @@ so the result is checked.  Given the seed and a round budget the result is deter
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass
 from functools import partial
@@ -36,6 +37,8 @@ from ..relaxed import relaxed_routes
 from .ils import ImproveParams, improve_routes
 from .tangle_cost import TangleCost
 from .walk import Incumbent, walk
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -128,6 +131,7 @@ def anytime_search(instance: Instance, params: AnytimeParams | None = None) -> A
     )
     tether_free = [list(r) for r in imp.routes]
     stats.update(tether_free_makespan=imp.makespan, relax_rounds=imp.rounds, relax_s=time.perf_counter() - start)
+    log.info("anytime: tether-free routes %.6g after %d rounds (%.2f s)", imp.makespan, imp.rounds, stats["relax_s"])
 
     # stage 2: resolve the tangles (of the improved routes, and of the primal-dual routes as plain
     # `improved` does) and refine the better resolution
@@ -136,6 +140,7 @@ def anytime_search(instance: Instance, params: AnytimeParams | None = None) -> A
     res = coordinate(instance, tether_free, "proposed")
     stats.update(res.stats())
     best_ms, best = cost.admit(shorten_waits(instance, res.schedule))
+    res_ms = best_ms
     pd_ms, pd_schedule = cost.admit(shorten_waits(instance, coordinate(instance, routes, "proposed").schedule))
     if pd_schedule is not None and pd_ms < best_ms:
         best_ms, best = pd_ms, pd_schedule
@@ -143,7 +148,8 @@ def anytime_search(instance: Instance, params: AnytimeParams | None = None) -> A
     if best is None:
         raise TetherplanError(f"no checked tangle-free schedule for '{instance.name}' from the relaxed routes")
     stats["resolved_makespan"] = best_ms
-    inc = Incumbent(best_ms, best, raw=best_ms)
+    inc = Incumbent(best_ms, best, raw=best_ms, started=start)
+    log.info("anytime: resolved %.6g (tether-free routes) and %.6g (primal-dual routes)", res_ms, pd_ms)
     attempts = p.refine_attempts if limit is None else 10**9  # with a time limit, time decides
     inc.offer(*cost.admit(_refine(instance, best, attempts, share(p.refine_share))))
     stats["refined_makespan"] = inc.makespan
@@ -165,5 +171,12 @@ def anytime_search(instance: Instance, params: AnytimeParams | None = None) -> A
         rounds += go(inc.schedule.routes, inc, rounds=10**9, deadline=deadline)
     stats.update(search_rounds=rounds, search_improvements=inc.found, evaluations=cost.evaluations)
     stats.update(anytime_s=time.perf_counter() - start, anytime_time_limit=limit)
+    log.info(
+        "anytime: %.6g after %d walk rounds and %d resolutions (%.2f s)",
+        inc.makespan,
+        rounds,
+        cost.evaluations,
+        stats["anytime_s"],
+    )
     best_ms, best = inc.makespan, inc.schedule
     return AnytimeResult(best, best_ms, stats)

@@ -13,9 +13,10 @@ incumbent, and returns to the incumbent's routes after ``restart`` rounds withou
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -26,6 +27,7 @@ from .state import Search, better
 from .tangle_cost import TangleCost
 
 REL = 1e-9  # least relative improvement that counts
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -36,6 +38,7 @@ class Incumbent:
     schedule: Schedule
     raw: float
     found: int = 0
+    started: float = field(default_factory=time.perf_counter)  # for the progress log's clock
 
     def offer(self, makespan: float, schedule: Schedule | None) -> bool:
         """Keep ``schedule`` (already checked) if it is shorter; whether it was kept."""
@@ -43,6 +46,7 @@ class Incumbent:
             return False
         self.makespan, self.schedule = makespan, schedule
         self.found += 1
+        log.info("anytime: new incumbent %.6g at %.2f s", makespan, time.perf_counter() - self.started)
         return True
 
 
