@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 from test_move_kernels import _instance, _routes
@@ -9,6 +11,7 @@ from test_move_kernels import _instance, _routes
 from tetherplan.errors import TetherplanError
 from tetherplan.heuristic.routing_neighbours import neighbour_lists, sub_matrix
 from tetherplan.heuristic.search import state
+from tetherplan.heuristic.search.best_move import best_pair_move
 from tetherplan.heuristic.search.granular import granular_pair_scan
 from tetherplan.heuristic.search.ils import LONG_ROUTE_ACCEPT, ImproveParams, improve_routes
 from tetherplan.heuristic.search.move_kernels import pair_scan
@@ -118,25 +121,29 @@ def test_few_neighbours_give_the_best_move_of_the_kept_candidates(seed: int) -> 
 
 
 def test_long_routes_take_the_granular_scans_and_short_ones_the_full(monkeypatch: pytest.MonkeyPatch) -> None:
-    calls = []
+    calls: list[bool] = []  # per pair of a compiled pair loop: scanned granularly?
 
-    def counting(*args: object) -> object:
-        calls.append(1)
-        return granular_pair_scan(*args)
+    def recording(*args: Any) -> Any:
+        starts, ps, qs, granular, limit = args[6], args[7], args[8], args[13], args[14]
+        for p, q in zip(ps, qs, strict=True):
+            r, s = starts[p + 1] - starts[p] - 2, starts[q + 1] - starts[q] - 2
+            calls.append(bool(granular) and r * s > limit)
+        return best_pair_move(*args)
 
-    monkeypatch.setattr(state, "granular_pair_scan", counting)
+    monkeypatch.setattr(state, "best_pair_move", recording)
     rng = np.random.default_rng(5)
     short = _instance(2 * LONG_ROUTES, 2, 3, grid=False)  # 50 targets per vehicle: not long
     improve_routes(short, _routes(2 * LONG_ROUTES, 2, rng), ImproveParams(iterations=1, seed=0))
-    assert not calls
+    assert calls and not any(calls)
+    calls.clear()
     long = _instance(2 * LONG_ROUTES + 20, 2, 3, grid=False)
     routes = [list(range(0, 2 * LONG_ROUTES + 20, 2)), list(range(1, 2 * LONG_ROUTES + 20, 2))]
     first = improve_routes(long, routes, ImproveParams(iterations=2, seed=0))
-    assert calls
+    assert any(calls)
     assert improve_routes(long, routes, ImproveParams(iterations=2, seed=0)).routes == first.routes
     calls.clear()
     improve_routes(long, routes, ImproveParams(iterations=1, seed=0, neighbours=0))
-    assert not calls
+    assert calls and not any(calls)
 
 
 def test_sub_matrix_is_the_numpy_block() -> None:

@@ -20,6 +20,7 @@ from ...instance import Instance
 from ...tours import cheapest_position, held_karp
 from ..routing import LONG_TOUR, iterated_local_search, local_search
 from ..routing_neighbours import neighbour_lists
+from .best_move import best_pair_move
 from .granular import granular_pair_scan
 from .move_kernels import best_insertion, others_max, pair_scan, relocate_scan, swap_scan, two_opt_star_scan
 
@@ -38,6 +39,8 @@ ROUTE_NEAR = 20  # global neighbours per target from which a long tour's 10 are 
 
 
 Key = tuple[float, float]
+_NO_NEAR = np.zeros((0, 0), dtype=np.int64)  # what the compiled pair loop gets when no pair is granular
+_NO_PLACE = np.zeros(0, dtype=np.int64)
 
 
 def long_routes(n: int, m: int) -> bool:
@@ -259,32 +262,37 @@ class Search:
     ) -> tuple[Key, Callable[[], None], int, int] | None:
         """Best move over ``pairs``; with ``use_cache``, pairs unchanged since they last had none are skipped.
 
-        Skipping is a speed-up only: it can miss a move, never accept a worse one.
+        Skipping is a speed-up only: it can miss a move, never accept a worse one.  The scans
+        and comparisons run in one compiled call (:func:`.best_move.best_pair_move`).
         """
-        best: tuple[Key, int, int, int, int] | None = None  # key, kind, flat index, p, q
+        if use_cache:
+            pairs = [(p, q) for p, q in pairs if self.stale.get((p, q)) != (self.version[p], self.version[q])]
+        if not pairs:
+            return None
         current = self.key()
         # the routes do not change during the scan: close them and sum the tour times once
         seqs = [self._seq(k) for k in range(self.m)]
-        total = float(self.times.sum())
-        places: list[tuple[IntArray, IntArray]] = []
-        for p, q in pairs:
-            stamp = (self.version[p], self.version[q])
-            if use_cache and self.stale.get((p, q)) == stamp:
-                continue
-            found = False
-            for kind, (ms, tot, idx) in enumerate(self._pair_scan(p, q, seqs, total, places)):
-                if idx < 0:
-                    continue
-                key = (ms, tot)
-                found = found or better(key, current)
-                if best is None or better(key, best[0]):
-                    best = (key, kind, idx, p, q)
+        starts = np.zeros(self.m + 1, dtype=np.int64)
+        np.cumsum([len(seq) for seq in seqs], out=starts[1:])
+        ps = np.array([p for p, _ in pairs], dtype=np.int64)
+        qs = np.array([q for _, q in pairs], dtype=np.int64)
+        granular = self.neighbours > 0 and any(len(self.routes[p]) * len(self.routes[q]) > GRANULAR for p, q in pairs)
+        near, where, pos = _NO_NEAR, _NO_PLACE, _NO_PLACE
+        if granular:
+            if self._near is None:
+                self._near = neighbour_lists(np.ascontiguousarray(self.dist[: self.n, : self.n]), self.neighbours)
+            near, (where, pos) = self._near, self._places(seqs)
+        ms, tot, kind, idx, t, improving = best_pair_move(
+            self.dist, self.dist_t, self.serv, self.times, self.speed, np.concatenate(seqs), starts, ps, qs,
+            float(self.times.sum()), current[0], current[1], TOL, granular, GRANULAR, near, where, pos,
+        )  # fmt: skip
+        for (p, q), found in zip(pairs, improving.tolist(), strict=True):
             if not found:
-                self.stale[(p, q)] = stamp
-        if best is None:
+                self.stale[(p, q)] = (self.version[p], self.version[q])
+        if t < 0:
             return None
-        key, kind, idx, p, q = best
-        return key, self._move(kind, p, q, idx), p, q
+        p, q = pairs[t]
+        return (ms, tot), self._move(kind, p, q, idx), p, q
 
     def descend(self, deadline: float) -> None:
         """Apply improving moves until none is left (or the deadline passes)."""
