@@ -3,8 +3,8 @@
 :meth:`tetherplan.heuristic.search.state.Search.descend` asks, at every step, for the best
 relocate, swap or 2-opt* over many pairs of routes (the longest route with each other, then
 the other pairs).  At the paper's sizes each pair's scan takes microseconds, and the Python
-loop around the scans (a call per pair, a comparison per candidate kind) took about two
-thirds of the search's time.  :func:`best_pair_move` runs that loop compiled:
+loop around the scans (a call per pair, a comparison per candidate kind) took longer than the
+scans themselves.  :func:`best_pair_move` runs that loop compiled:
 
 * pairs in the order given, for each the four kinds in the order of
   :func:`.move_kernels.pair_scan` (that kernel, or :func:`.granular.granular_pair_scan` for a
