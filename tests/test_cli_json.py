@@ -78,3 +78,22 @@ def test_a_bad_input_with_json_still_gives_the_one_line_error(tmp_path):
     run = cli("bound", str(tmp_path / "missing.json"), "--json")
     assert run.returncode == 2 and run.stdout == ""
     assert run.stderr.startswith("tetherplan: error: ") and run.stderr.count("\n") == 1
+
+
+def test_verbose_anytime_logs_its_progress_on_stderr_and_json_stays_clean(tmp_path):
+    run = cli(
+        "-v",
+        "solve",
+        str(TINY),
+        "--method",
+        "improved",
+        "--time-limit",
+        "0.5",
+        "--out",
+        str(tmp_path / "p.json"),
+        "--json",
+    )
+    assert run.returncode == 0, run.stderr
+    found = strict_json(run.stdout)
+    assert "anytime: tether-free routes" in run.stderr
+    assert f"anytime: {found['makespan']:.6g} after " in run.stderr  # the last line is the plan returned
