@@ -63,14 +63,14 @@ def _run(inst: Instance, method: str, budget: float | None, seed: int) -> tuple[
     return plan.makespan, time.perf_counter() - start, work
 
 
-def _restart(inst: Instance, budget: float, restart: int) -> tuple[float, float]:
+def _restart(inst: Instance, budget: float, restart: int) -> tuple[float, float, dict]:
     """The anytime search with walk parameter ``restart``, its plan checked as ``solve`` would."""
     start = time.perf_counter()
     res = anytime_search(inst, AnytimeParams(time_limit=budget, seed=0, restart=restart))
     plan = res.schedule.to_plan("improved")
     if not check_plan(inst, plan).ok:
         raise SystemExit(f"{inst.name}: the anytime plan with restart={restart} fails the checker")
-    return plan.makespan, time.perf_counter() - start
+    return plan.makespan, time.perf_counter() - start, {k: res.stats[k] for k in WORK}
 
 
 def paper(
@@ -88,9 +88,10 @@ def paper(
             row = {"method": "relaxed-improve", "budget_s": seconds, "makespan": ref, "runtime_s": ref_s, **ref_work}
             writer.writerow({**base, **row})
             for r in restarts or []:
-                ms, secs = _restart(inst, seconds, r)
+                ms, secs, work = _restart(inst, seconds, r)
                 label = f"anytime-restart-{r}"
                 row = {"method": label, "budget_s": seconds, "makespan": ms, "runtime_s": secs, "ratio": ms / ref}
+                row.update(work)
                 writer.writerow({**base, **row})
                 print(inst.name, label, f"{ms:.4f}", f"{ms / ref:.4f}", f"{secs:.1f}s", flush=True)
             for budget in () if restarts else (None, seconds):

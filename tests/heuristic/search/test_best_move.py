@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from test_move_kernels import _instance, _routes
 
-from tetherplan.heuristic.search.state import LONG_ROUTES, Search, better
+from tetherplan.heuristic.search.state import GRANULAR, LONG_ROUTES, Search, better
 
 
 def _python_loop(
@@ -52,9 +52,10 @@ def _same(search: Search, pairs: list[tuple[int, int]], use_cache: bool) -> None
     before = [list(r) for r in search.routes]
     want[1]()
     after_want = [list(r) for r in search.routes]
-    search.routes = before
+    search.routes = [list(r) for r in before]
     got[1]()
     assert search.routes == after_want  # the same move
+    search.routes = before  # neither applied: the caller goes on from the state it had
 
 
 @pytest.mark.parametrize("grid", [False, True])
@@ -74,12 +75,21 @@ def test_compiled_loop_picks_the_python_loops_move(seed: int, grid: bool) -> Non
 
 
 @pytest.mark.parametrize("seed", range(4))
-def test_compiled_loop_on_granular_pairs(seed: int) -> None:
+def test_compiled_loop_on_granular_and_full_pairs_together(seed: int) -> None:
+    """Two long routes (a granular pair) and a short one (full scans with either), over descent steps."""
     rng = np.random.default_rng(seed)
-    n, m = 2 * LONG_ROUTES + 20, 2
-    search = Search(_instance(n, m, 40 + seed, grid=seed % 2 == 1), _routes(n, m, rng), neighbours=3)
-    assert search.neighbours == 3  # long routes: the pair is scanned granularly
-    _same(search, [(0, 1)], False)
+    n, m = 3 * LONG_ROUTES + 20, 3
+    order = [int(t) for t in rng.permutation(n)]
+    routes = [order[:80], order[80:160], order[160:]]  # 80 x 80 > GRANULAR; 80 x 10 is not
+    search = Search(_instance(n, m, 40 + seed, grid=seed % 2 == 1), routes, neighbours=3)
+    assert search.neighbours == 3 and 80 * 80 > GRANULAR >= 80 * 10
+    pairs = [(0, 1), (0, 2), (1, 2)]
+    for step in range(4):
+        _same(search, pairs, step % 2 == 1)
+        found = search._best_move(pairs)
+        if found is None or not better(found[0], search.key()):
+            break
+        search.commit(found[1], found[2], found[3])
 
 
 def test_no_pairs_left_gives_no_move() -> None:

@@ -120,8 +120,9 @@ def test_few_neighbours_give_the_best_move_of_the_kept_candidates(seed: int) -> 
                 assert ms == pytest.approx(least, rel=1e-12, abs=1e-12)
 
 
-def test_long_routes_take_the_granular_scans_and_short_ones_the_full(monkeypatch: pytest.MonkeyPatch) -> None:
-    calls: list[bool] = []  # per pair of a compiled pair loop: scanned granularly?
+def test_long_routes_ask_for_the_granular_scans_and_short_ones_for_the_full(monkeypatch: pytest.MonkeyPatch) -> None:
+    """What the search asks of the compiled pair loop (which scan each pair gets is tested in test_best_move)."""
+    calls: list[bool] = []  # per pair handed to the compiled pair loop: to be scanned granularly?
 
     def recording(*args: Any) -> Any:
         starts, ps, qs, granular, limit = args[6], args[7], args[8], args[13], args[14]
