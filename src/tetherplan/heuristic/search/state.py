@@ -72,8 +72,7 @@ class Search:
         self.version = [0] * m  # bumped whenever a route changes
         self.stale: dict[tuple[int, int], tuple[int, int]] = {}  # pair -> versions with no improving move
         self.neighbours = neighbours if long_routes(n, m) else 0  # 0: always the full scans
-        self._near: IntArray | None = None  # the granular neighbour lists, built on first use
-        self._targets_near: IntArray | None = None  # for re-routing long tours, built on first use
+        self._lists: dict[int, IntArray] = {}  # k -> the targets' k nearest targets, built on first use
 
     # --- objective -----------------------------------------------------------------
     def tour_time(self, k: int, route: list[int]) -> float:
@@ -197,13 +196,12 @@ class Search:
         sp, sq = seqs[p], seqs[q]
         if self.neighbours <= 0 or (len(sp) - 2) * (len(sq) - 2) <= GRANULAR:
             return pair_scan(self.dist, self.dist_t, self.serv, self.times, self.speed, sp, sq, p, q, total)
-        if self._near is None:
-            self._near = neighbour_lists(np.ascontiguousarray(self.dist[: self.n, : self.n]), self.neighbours)
         if not places:
             places.append(self._places(seqs))
         where, pos = places[0]
+        near = self._target_lists(self.neighbours)
         return granular_pair_scan(
-            self.dist, self.dist_t, self.serv, self.times, self.speed, self._near, where, pos, sp, sq, p, q, total
+            self.dist, self.dist_t, self.serv, self.times, self.speed, near, where, pos, sp, sq, p, q, total
         )
 
     def _move(self, kind: int, p: int, q: int, idx: int) -> Callable[[], None]:
@@ -220,14 +218,17 @@ class Search:
             None if idx < 0 else ((ms, tot), self._move(kind, p, q, idx)) for kind, (ms, tot, idx) in enumerate(found)
         ]
 
+    def _target_lists(self, k: int) -> IntArray:
+        """The ``k`` nearest targets of every target, computed once per ``k`` (the granular scans and the
+        re-routing of long tours ask for the same 20 by default)."""
+        if k not in self._lists:
+            self._lists[k] = neighbour_lists(np.ascontiguousarray(self.dist[: self.n, : self.n]), k)
+        return self._lists[k]
+
     # --- routing -------------------------------------------------------------------
     def _route_near(self, route: list[int]) -> IntArray | None:
         """Neighbour lists of all targets, from which a long tour's own are read (the same lists, faster)."""
-        if len(route) <= LONG_TOUR:
-            return None
-        if self._targets_near is None:
-            self._targets_near = neighbour_lists(np.ascontiguousarray(self.dist[: self.n, : self.n]), ROUTE_NEAR)
-        return self._targets_near
+        return None if len(route) <= LONG_TOUR else self._target_lists(ROUTE_NEAR)
 
     def reroute(self, k: int, kicks: int = 0, seed: int = 0, exact_limit: int = REROUTE_EXACT) -> None:
         """Re-route vehicle ``k`` (exact up to ``exact_limit``, else local search or ILS); keep if shorter."""
@@ -279,9 +280,7 @@ class Search:
         granular = self.neighbours > 0 and any(len(self.routes[p]) * len(self.routes[q]) > GRANULAR for p, q in pairs)
         near, where, pos = _NO_NEAR, _NO_PLACE, _NO_PLACE
         if granular:
-            if self._near is None:
-                self._near = neighbour_lists(np.ascontiguousarray(self.dist[: self.n, : self.n]), self.neighbours)
-            near, (where, pos) = self._near, self._places(seqs)
+            near, (where, pos) = self._target_lists(self.neighbours), self._places(seqs)
         ms, tot, kind, idx, t, improving = best_pair_move(
             self.dist, self.dist_t, self.serv, self.times, self.speed, np.concatenate(seqs), starts, ps, qs,
             float(self.times.sum()), current[0], current[1], TOL, granular, GRANULAR, near, where, pos,
