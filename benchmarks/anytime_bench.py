@@ -14,12 +14,17 @@ Two suites, run one process at a time (the timings share the machine with whatev
 Every plan comes from :func:`tetherplan.methods.registry.solve`, so it passed the checker (with
 tethers for ``improved``).  Rows go to ``--out``; the per-size means to ``--summary``.
 
-``--restart R ...`` (paper suite) tunes the walk instead: per instance the reference and one
-anytime run per value of :class:`~tetherplan.heuristic.search.anytime.AnytimeParams` ``restart``
-(method ``anytime-restart-R``, each plan checked here), no plain ``improved``:
+``--tune NAME V ...`` (paper suite) tunes the anytime search instead: per instance the reference
+and one anytime run per value ``V`` of the field ``NAME`` of
+:class:`~tetherplan.heuristic.search.anytime.AnytimeParams` (method ``anytime-NAME-V`` with ``_``
+written ``-``, each plan checked here), no plain ``improved``.  ``--restart R ...`` is
+``--tune restart R ...``:
 
     python benchmarks/anytime_bench.py --suite paper --seeds 3 4 5 --restart 5 15 \
         --out results/anytime_tuning/restart.csv --summary results/anytime_tuning/restart_summary.csv
+    python benchmarks/anytime_bench.py --suite paper --seconds 5 --seeds 0 1 2 3 4 5 \
+        --tune relax_share 0.4 0.25 --out results/anytime_tuning/relax_share_5s_s0_5.csv \
+        --summary results/anytime_tuning/relax_share_5s_s0_5_summary.csv
 
     python benchmarks/anytime_bench.py --suite paper gaps --seconds 10 --gap-seconds 5 \\
         --out results/anytime.csv --summary results/anytime_summary.csv
@@ -30,6 +35,7 @@ from __future__ import annotations
 import argparse
 import csv
 import time
+from dataclasses import fields
 from pathlib import Path
 
 import pandas as pd
@@ -63,14 +69,36 @@ def _run(inst: Instance, method: str, budget: float | None, seed: int) -> tuple[
     return plan.makespan, time.perf_counter() - start, work
 
 
-def _restart(inst: Instance, budget: float, restart: int) -> tuple[float, float, dict]:
-    """The anytime search with walk parameter ``restart``, its plan checked as ``solve`` would."""
+def _tuned(inst: Instance, budget: float, name: str, value: float) -> tuple[float, float, dict]:
+    """The anytime search with ``AnytimeParams`` field ``name`` set to ``value``, its plan checked
+    as ``solve`` would."""
     start = time.perf_counter()
-    res = anytime_search(inst, AnytimeParams(time_limit=budget, seed=0, restart=restart))
+    res = anytime_search(inst, AnytimeParams(time_limit=budget, seed=0, **{name: value}))
     plan = res.schedule.to_plan("improved")
     if not check_plan(inst, plan).ok:
-        raise SystemExit(f"{inst.name}: the anytime plan with restart={restart} fails the checker")
+        raise SystemExit(f"{inst.name}: the anytime plan with {name}={value} fails the checker")
     return plan.makespan, time.perf_counter() - start, {k: res.stats[k] for k in WORK}
+
+
+def tuning(args: argparse.Namespace) -> tuple[str, list] | None:
+    """The field and values of ``--tune`` (or ``--restart``), each value of the field's type; ``None``
+    without either.  A field that is not a knob of the walk's budget is refused in one line."""
+    if args.restart and args.tune:
+        raise SystemExit("give --restart or --tune, not both")
+    if args.restart:
+        return "restart", list(args.restart)
+    if not args.tune:
+        return None
+    name, *texts = args.tune
+    knobs = {f.name: type(getattr(AnytimeParams(), f.name)) for f in fields(AnytimeParams)}
+    knobs.pop("time_limit")
+    knobs.pop("seed")
+    if name not in knobs or not texts:
+        raise SystemExit(f"--tune takes a field of AnytimeParams ({', '.join(sorted(knobs))}) and values")
+    try:
+        return name, [knobs[name](t) for t in texts]
+    except ValueError:
+        raise SystemExit(f"--tune {name}: values must be of type {knobs[name].__name__}") from None
 
 
 def paper(
@@ -78,7 +106,7 @@ def paper(
     seeds: list[int],
     seconds: float,
     sizes: list[tuple[int, int]],
-    restarts: list[int] | None = None,
+    tune: tuple[str, list] | None = None,
 ) -> None:
     for n, m in sizes:
         for seed in seeds:
@@ -87,14 +115,15 @@ def paper(
             base = dict(suite="paper", instance=inst.name, n=n, m=m, seed=seed, reference=ref)
             row = {"method": "relaxed-improve", "budget_s": seconds, "makespan": ref, "runtime_s": ref_s, **ref_work}
             writer.writerow({**base, **row})
-            for r in restarts or []:
-                ms, secs, work = _restart(inst, seconds, r)
-                label = f"anytime-restart-{r}"
+            name, values = tune or ("", [])
+            for value in values:
+                ms, secs, work = _tuned(inst, seconds, name, value)
+                label = f"anytime-{name.replace('_', '-')}-{value}"
                 row = {"method": label, "budget_s": seconds, "makespan": ms, "runtime_s": secs, "ratio": ms / ref}
                 row.update(work)
                 writer.writerow({**base, **row})
                 print(inst.name, label, f"{ms:.4f}", f"{ms / ref:.4f}", f"{secs:.1f}s", flush=True)
-            for budget in () if restarts else (None, seconds):
+            for budget in () if tune else (None, seconds):
                 ms, secs, work = _run(inst, "improved", budget, 0)
                 label = "improved" if budget is None else "improved-anytime"
                 row = {"method": label, "budget_s": budget or "", "makespan": ms, "runtime_s": secs, "ratio": ms / ref}
@@ -152,11 +181,13 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--out", type=Path, default=Path("results/anytime.csv"))
     ap.add_argument("--summary", type=Path, default=Path("results/anytime_summary.csv"))
     ap.add_argument("--restart", type=int, nargs="+", help="tune the walk's restart (paper suite only)")
+    ap.add_argument("--tune", nargs="+", metavar="FIELD_OR_VALUE", help="an AnytimeParams field and its values")
     args = ap.parse_args(argv)
+    tune = tuning(args)
     warm_up()  # numba compiles outside the timed rows
     with csv_writer(args.out, FIELDS, argv) as writer:
         if "paper" in args.suite:
-            paper(writer, args.seeds, args.seconds, [(n, m) for n in args.n for m in args.m], args.restart)
+            paper(writer, args.seeds, args.seconds, [(n, m) for n in args.n for m in args.m], tune)
         if "gaps" in args.suite:
             gaps(writer, args.gap_seconds, args.certified)
     summary(args.out, args.summary)
