@@ -205,7 +205,7 @@ def test_uncharged_grouping_gives_the_plain_join() -> None:
         none = RowCuts.none(inst.n)
         out = label_routes(
             pricer.cost, pricer.service, prize, t, pricer.ng_list, pricer.ng_pos, cb_off, cum_w, cum_p,
-            -1.0, 0, 10**7, False, t / 2, none.vcuts, none.sigma, none.vmem,
+            -1.0, 0, 10**7, False, t / 2, none.vcuts, none.sigma, none.vmem, True,
         )  # fmt: skip
         node, time, lab_prize, lab_mask, proc_ids, par = out[0], out[2], out[8], out[9], out[10], out[11]
         args = (pricer.cost, node, time, lab_prize, lab_mask, pricer.ng_pos, proc_ids, inst.n, t / 2, t, -1.0)
@@ -215,3 +215,50 @@ def test_uncharged_grouping_gives_the_plain_join() -> None:
         grouped = join_halves(*args, par, np.zeros(1), NO_BUDGET, *groups)
         assert grouped[0] == plain[0]
         assert np.array_equal(grouped[1], plain[1]) and not grouped[4]
+
+
+def test_parity_wise_dominance_keeps_the_bound_and_drops_labels() -> None:
+    from tetherplan.exact.setpart.completion import completion_tables
+    from tetherplan.exact.setpart.labeling import label_routes
+
+    fewer = 0
+    for seed in range(12):
+        rng = np.random.default_rng(100 + seed)
+        n = int(rng.integers(7, 10))
+        inst, prize = mixed(n, 1, seed), rng.uniform(0.2, 1.0, n)
+        pricer = VehiclePricer(inst, 0, ng_size=n, bidirectional=False)
+        t = 0.6 * pricer.duration(tuple(range(n)))  # long enough for routes of several targets
+        triples = list(itertools.combinations(range(n), 3))
+        chosen = [triples[q] for q in rng.choice(len(triples), size=12, replace=False)]
+        cuts = RowCuts.of(n, chosen, rng.uniform(0.1, 0.6, len(chosen)))
+        cb_off, cum_w, cum_p = completion_tables(pricer.cost, pricer.service, prize)
+        out = [
+            label_routes(
+                pricer.cost,
+                pricer.service,
+                prize,
+                t,
+                pricer.ng_list,
+                pricer.ng_pos,
+                cb_off,
+                cum_w,
+                cum_p,
+                -1.0,
+                0,
+                10**7,
+                False,
+                np.inf,
+                cuts.vcuts,
+                cuts.sigma,
+                cuts.vmem,
+                parity,
+            )  # fmt: skip
+            for parity in (True, False)
+        ]
+        (ub_on, done_on, labels_on), (ub_off, done_off, labels_off) = (o[5:8] for o in out)
+        assert done_on and done_off
+        assert ub_on == pytest.approx(ub_off, abs=1e-12)  # both exact: the best elementary route, charged
+        assert ub_on == pytest.approx(pricer.price(prize, t, -1.0, cuts=cuts).ub, abs=1e-9)
+        assert labels_on <= labels_off
+        fewer += labels_on < labels_off
+    assert fewer >= 6  # the test fires: parity-equal labels are dropped

@@ -22,8 +22,13 @@ from an odd parity charges a continuation at most once more per cut than startin
 one, and never less.  The completion bound ignores the charges (an upper bound still).  Dominance compares
 ``p_1 - sum_{c in par_1} sigma[c] >= p_2``: any completion ``e`` charges ``L_1 + e`` at most
 ``sum_{c in par_1} sigma[c]`` more than ``e`` alone and ``L_2 + e`` no less than ``e`` alone, so
-``L_1 + e`` is worth at least ``L_2 + e`` (the ``best`` table stores that charged value).  Without
-cuts (``sigma`` all 0) nothing changes.
+``L_1 + e`` is worth at least ``L_2 + e`` (the ``best`` table stores that charged value).  The
+parity-wise test of Jepsen et al. is sharper: ``p_1 - sum_{c in par_1, not in par_2} sigma[c] >= p_2``
+suffices, because on a cut where the two parities agree any completion charges both alike (the
+same visits and the same resets of the memory), and where only ``L_2``'s is odd it charges ``L_1``
+no more.  A second table keeps, per node and memory superset, the processed label of largest
+prize and its parities, and a label is also dropped when that one dominates it parity-wise.
+Without cuts (``sigma`` all 0) nothing changes.
 
 With ``per_node_cap == 0`` nothing else is dropped and the returned ``ub`` is an upper bound on
 the prize of every elementary route of duration ``<= t_max`` (``>= theta``); when ``label_cap``
@@ -135,6 +140,7 @@ def label_routes(
     vcuts: np.ndarray,
     sigma: np.ndarray,
     vmem: np.ndarray,
+    parity: bool,
 ) -> tuple[
     np.ndarray,
     np.ndarray,
@@ -151,8 +157,10 @@ def label_routes(
 ]:
     """Run the labeling; see the module docstring.
 
-    ``half`` limits the labels to those whose duration without the service at their last target is
-    ``<= half`` (``inf``: no limit); the bidirectional pricing (:mod:`.bidir`) joins such halves.
+    ``parity`` adds the parity-wise dominance test to the charged one (module docstring; False
+    only to measure what it saves).  ``half`` limits the labels to those whose duration without
+    the service at their last target is ``<= half`` (``inf``: no limit); the bidirectional pricing
+    (:mod:`.bidir`) joins such halves.
 
     Returns
     -------
@@ -186,6 +194,15 @@ def label_routes(
     full = np.int64(1) << ng_list.shape[1]
     # best[j, s]: largest prize of a processed label at j whose memory is a subset of s
     best_sub = np.full((n, full), -np.inf)
+    # with charges, also the uncharged prize and the parities of the label of largest prize, for
+    # the parity-wise dominance test (module docstring); not in the heuristic ``loose`` mode
+    charged = False
+    if parity and not loose:
+        for c in range(sigma.shape[0]):
+            if sigma[c] > 0.0:
+                charged = True
+    raw_p = np.full((n, full) if charged else (1, 1), -np.inf)
+    raw_par = np.zeros((n, full) if charged else (1, 1), dtype=np.int64)
     proc_cnt = np.zeros(n, dtype=np.int64)
     close_ids = np.empty(64, dtype=np.int64)
     close_prize = np.empty(64, dtype=np.float64)
@@ -229,14 +246,19 @@ def label_routes(
         mk = lab_mask[cur]
         if best_sub[j, full - 1 if loose else mk] >= p:
             continue  # dominated: an earlier (no longer) label at j, prize >=, memory a subset
+        par = lab_par[cur]
+        if charged and raw_p[j, mk] - cut_charge(raw_par[j, mk] & ~par, sigma) >= p:
+            continue  # dominated parity-wise by the earlier label of largest prize
         if per_node_cap > 0 and proc_cnt[j] >= per_node_cap:
             continue
-        par = lab_par[cur]
         worth = p - cut_charge(par, sigma)  # what it guarantees to any completion (module docstring)
         sup = full - 1 if loose else mk  # loose: only the full mask is ever queried
         while sup < full:  # every superset of mk now has this label as a candidate dominator
             if best_sub[j, sup] < worth:
                 best_sub[j, sup] = worth
+            if charged and raw_p[j, sup] < p:
+                raw_p[j, sup] = p
+                raw_par[j, sup] = par
             sup = (sup + 1) | mk
         proc_cnt[j] += 1
         if n_proc >= proc_ids.shape[0]:
@@ -279,6 +301,9 @@ def label_routes(
                 bits ^= low
             if best_sub[v, full - 1 if loose else m2] >= p2:
                 continue  # dominated by a processed label (its duration is <= t <= t2)
+            par2 = (par & vmem[v]) ^ vcuts[v]  # outside a cut's memory its parity is forgotten
+            if charged and raw_p[v, m2] - cut_charge(raw_par[v, m2] & ~par2, sigma) >= p2:
+                continue  # dominated parity-wise
             if n_lab >= cap:
                 cap *= 2
                 lab_node = _grow_f(lab_node, cap)
@@ -295,7 +320,7 @@ def label_routes(
             lab_time[n_lab] = t2
             lab_prize[n_lab] = p2
             lab_mask[n_lab] = m2
-            lab_par[n_lab] = (par & vmem[v]) ^ vcuts[v]  # outside a cut's memory its parity is forgotten
+            lab_par[n_lab] = par2
             lab_bound[n_lab] = bound
             _heap_push(heap_keys, heap_ids, heap_size, t2, n_lab)
             heap_size += 1

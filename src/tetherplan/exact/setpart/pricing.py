@@ -100,6 +100,12 @@ class VehiclePricer:
     bidirectional : bool
         Label half-routes and join them (:mod:`.bidir`); ignored when the travel times are not
         symmetric.
+
+    Attributes
+    ----------
+    parity : bool
+        Under subset-row charges, also drop labels dominated parity-wise (:mod:`.labeling`); True
+        by default, False only to measure what that saves (``benchmarks/setpart_parity.py``).
     """
 
     def __init__(
@@ -121,6 +127,7 @@ class VehiclePricer:
         # the bidirectional join reads a label backwards: only sound for symmetric travel times
         self.bidirectional = bidirectional and bool(np.array_equal(self.cost, self.cost.T))
         self.calls = 0
+        self.parity = True
 
     def neighbourhoods(self) -> tuple[tuple[int, ...], ...]:
         """The current ng-neighbourhoods (each led by its own target)."""
@@ -219,6 +226,7 @@ class VehiclePricer:
                 rows.vcuts,
                 rows.sigma,
                 rows.vmem,
+                self.parity,
             )
         )
         walks = [_path(node, parent, int(i)) for i in close_ids[np.argsort(-close_prize, kind="stable")][:max_routes]]
