@@ -226,39 +226,42 @@ def test_parity_wise_dominance_keeps_the_bound_and_drops_labels() -> None:
         rng = np.random.default_rng(100 + seed)
         n = int(rng.integers(7, 10))
         inst, prize = mixed(n, 1, seed), rng.uniform(0.2, 1.0, n)
-        pricer = VehiclePricer(inst, 0, ng_size=n, bidirectional=False)
-        t = 0.6 * pricer.duration(tuple(range(n)))  # long enough for routes of several targets
         triples = list(itertools.combinations(range(n), 3))
         chosen = [triples[q] for q in rng.choice(len(triples), size=12, replace=False)]
-        cuts = RowCuts.of(n, chosen, rng.uniform(0.1, 0.6, len(chosen)))
-        cb_off, cum_w, cum_p = completion_tables(pricer.cost, pricer.service, prize)
-        out = [
-            label_routes(
-                pricer.cost,
-                pricer.service,
-                prize,
-                t,
-                pricer.ng_list,
-                pricer.ng_pos,
-                cb_off,
-                cum_w,
-                cum_p,
-                -1.0,
-                0,
-                10**7,
-                False,
-                np.inf,
-                cuts.vcuts,
-                cuts.sigma,
-                cuts.vmem,
-                parity,
-            )  # fmt: skip
-            for parity in (True, False)
-        ]
-        (ub_on, done_on, labels_on), (ub_off, done_off, labels_off) = (o[5:8] for o in out)
-        assert done_on and done_off
-        assert ub_on == pytest.approx(ub_off, abs=1e-12)  # both exact: the best elementary route, charged
-        assert ub_on == pytest.approx(pricer.price(prize, t, -1.0, cuts=cuts).ub, abs=1e-9)
-        assert labels_on <= labels_off
-        fewer += labels_on < labels_off
-    assert fewer >= 6  # the test fires: parity-equal labels are dropped
+        memories = [None if rng.uniform() < 0.5 else (*tri, *rng.choice(n, size=2).tolist()) for tri in chosen]
+        cuts = RowCuts.of(n, chosen, rng.uniform(0.1, 0.6, len(chosen)), memories)
+        for size in (3, n):  # ng-walks, and elementary routes
+            pricer = VehiclePricer(inst, 0, ng_size=size, bidirectional=False)
+            t = 0.6 * pricer.duration(tuple(range(n)))  # long enough for routes of several targets
+            cb_off, cum_w, cum_p = completion_tables(pricer.cost, pricer.service, prize)
+            out = [
+                label_routes(
+                    pricer.cost,
+                    pricer.service,
+                    prize,
+                    t,
+                    pricer.ng_list,
+                    pricer.ng_pos,
+                    cb_off,
+                    cum_w,
+                    cum_p,
+                    -1.0,
+                    0,
+                    10**7,
+                    False,
+                    np.inf,
+                    cuts.vcuts,
+                    cuts.sigma,
+                    cuts.vmem,
+                    parity,
+                )  # fmt: skip
+                for parity in (True, False)
+            ]
+            (ub_on, done_on, labels_on), (ub_off, done_off, labels_off) = (o[5:8] for o in out)
+            assert done_on and done_off
+            # both exact over the same walks: a valid dominance keeps the best one, charged
+            assert ub_on == pytest.approx(ub_off, abs=1e-12)
+            assert ub_on == pytest.approx(pricer.price(prize, t, -1.0, cuts=cuts).ub, abs=1e-9)
+            assert labels_on <= labels_off
+            fewer += labels_on < labels_off
+    assert fewer >= 12  # the test fires: parity-equal labels are dropped
