@@ -94,3 +94,12 @@ def test_animate_view_and_export_plan(tmp_path, capsys):
     assert header == "vehicle,t,x,y,z,action,tether_length,payout_rate,target"
     assert main(["animate", inst, plan, "--out", str(tmp_path / "a.avi")]) == 2
     assert capsys.readouterr().err.startswith("tetherplan: error: ")
+
+
+def test_relaxed_improve_takes_the_search_knobs(tmp_path):
+    plan = tmp_path / "p.json"
+    args = ["solve", str(DATA / "tiny.json"), "--method", "relaxed", "--improve", "0.2", "--out", str(plan)]
+    assert main([*args, "--accept", "0", "--neighbours", "0"]) == 0
+    stats = json.loads(plan.read_text())["stats"]
+    assert stats["accept"] == 0.0 and stats["neighbours"] == 0 and stats["improve"] == 0.2
+    assert stats["check"] == "ok"

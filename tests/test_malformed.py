@@ -88,3 +88,19 @@ def test_a_bad_thread_count_gives_one_line_and_exit_2(tmp_path, capsys, monkeypa
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "TETHERPLAN_THREADS must be a positive integer" in err
     assert not (tmp_path / "x.json").exists()
+
+
+def test_search_knobs_need_relaxed_improve_and_sane_values(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    inst = str(DATA / "tiny.json")
+    cases = [
+        (["--method", "relaxed", "--accept", "0.01"], "give --improve SECONDS too"),
+        (["--method", "relaxed", "--improve", "0.1", "--accept", "-1"], "--accept must be a non-negative"),
+        (["--method", "relaxed", "--improve", "0.1", "--neighbours", "-3"], "--neighbours must be a non-negative"),
+        (["--method", "proposed", "--neighbours", "5"], "has no option 'neighbours'"),
+    ]
+    for extra, message in cases:
+        assert main(["solve", inst, *extra, "--out", "x.json"]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and message in err, err
+        assert not (tmp_path / "x.json").exists()

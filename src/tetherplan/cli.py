@@ -120,6 +120,14 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     options = {"improve": args.improve} if args.improve is not None else {}
     if args.improve is not None and args.improve < 0:
         raise _bad(f"--improve must be a non-negative number of seconds, got {args.improve}")
+    if args.accept is not None:
+        if not args.accept >= 0:
+            raise _bad(f"--accept must be a non-negative fraction of the makespan, got {args.accept}")
+        options["accept"] = args.accept
+    if args.neighbours is not None:
+        if args.neighbours < 0:
+            raise _bad(f"--neighbours must be a non-negative count, got {args.neighbours}")
+        options["neighbours"] = args.neighbours
     if args.solver is not None:
         options["solver"] = args.solver
     if args.time_step is not None:
@@ -378,6 +386,19 @@ def build_parser() -> argparse.ArgumentParser:
         "--time-limit", type=float, metavar="S", help="time limit of ortools, mdtsp, exact and (anytime) improved"
     )
     p.add_argument("--improve", type=float, metavar="SECONDS", help="improve the relaxed routes by local search first")
+    p.add_argument(
+        "--accept",
+        type=float,
+        metavar="T",
+        help="relaxed --improve: annealing temperature as a fraction of the makespan (0: only improvements; "
+        "default: 0.01 above 50 targets per vehicle, else 0)",
+    )
+    p.add_argument(
+        "--neighbours",
+        type=int,
+        metavar="K",
+        help="relaxed --improve: nearest targets kept by the granular scans of long routes (0: full scans; default 20)",
+    )
     p.add_argument("--time-step", type=float, metavar="D", help="time step of --method exact (s, default 0.25)")
     p.add_argument(
         "--solver",

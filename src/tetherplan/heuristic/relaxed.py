@@ -9,9 +9,16 @@ from typing import Any
 from ..instance import Instance
 
 
-def relaxed_routes(instance: Instance, *, seed: int = 0, improve: float | None = None) -> tuple[list[list[int]], dict]:
+def relaxed_routes(
+    instance: Instance,
+    *,
+    seed: int = 0,
+    improve: float | None = None,
+    accept: float | None = None,
+    neighbours: int | None = None,
+) -> tuple[list[list[int]], dict]:
     """Primal-dual routes (tethers ignored), optionally improved for ``improve`` seconds
-    (:func:`improve_relaxed`)."""
+    (:func:`improve_relaxed`, with the search's ``accept`` and ``neighbours`` if given)."""
     from .primal_dual.solve import solve_primal_dual
     from .routing import route
 
@@ -26,18 +33,31 @@ def relaxed_routes(instance: Instance, *, seed: int = 0, improve: float | None =
         "relaxed_s": time.perf_counter() - start,
     }
     if improve:
-        routes = improve_relaxed(instance, routes, seed=seed, seconds=improve, stats=stats)
+        routes = improve_relaxed(
+            instance, routes, seed=seed, seconds=improve, stats=stats, accept=accept, neighbours=neighbours
+        )
     return routes, stats
 
 
 def improve_relaxed(
-    instance: Instance, routes: list[list[int]], *, seed: int, seconds: float, stats: dict | None = None
+    instance: Instance,
+    routes: list[list[int]],
+    *,
+    seed: int,
+    seconds: float,
+    stats: dict | None = None,
+    accept: float | None = None,
+    neighbours: int | None = None,
 ) -> list[list[int]]:
     """The local search of ``relaxed --improve`` on ``routes`` for ``seconds``: what
-    :func:`relaxed_routes` does after its construction (same seed, same moves)."""
+    :func:`relaxed_routes` does after its construction (same seed, same moves).  ``accept`` and
+    ``neighbours`` are those of :class:`.search.ils.ImproveParams` (``None``: its defaults)."""
     from .search.ils import ImproveParams, improve_routes
 
-    res = improve_routes(instance, routes, ImproveParams(iterations=10**9, time_limit=seconds, seed=seed))
+    knobs: dict[str, Any] = {"accept": accept}
+    if neighbours is not None:
+        knobs["neighbours"] = neighbours
+    res = improve_routes(instance, routes, ImproveParams(iterations=10**9, time_limit=seconds, seed=seed, **knobs))
     if stats is not None:
         stats.update(improve_s=res.seconds, improve_rounds=res.rounds, makespan_before_improve=res.initial_makespan)
     return [list(r) for r in res.routes]

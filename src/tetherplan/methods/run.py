@@ -16,10 +16,21 @@ from ..plan import Plan
 
 
 def run_relaxed(
-    instance: Instance, *, seed: int = 0, time_limit: float | None = None, improve: float | None = None
+    instance: Instance,
+    *,
+    seed: int = 0,
+    time_limit: float | None = None,
+    improve: float | None = None,
+    accept: float | None = None,
+    neighbours: int | None = None,
 ) -> Plan:
-    """Primal-dual routes flown as they are (``time_limit`` is not used: ``improve`` sets the search time)."""
-    routes, stats = relaxed_routes(instance, seed=seed, improve=improve)
+    """Primal-dual routes flown as they are (``time_limit`` is not used: ``improve`` sets the search time);
+    ``accept`` and ``neighbours`` tune that search (:class:`..heuristic.search.ils.ImproveParams`)."""
+    if (accept is not None or neighbours is not None) and not improve:
+        from ..errors import TetherplanError
+
+        raise TetherplanError("accept and neighbours tune the search of --improve; give --improve SECONDS too")
+    routes, stats = relaxed_routes(instance, seed=seed, improve=improve, accept=accept, neighbours=neighbours)
     return Plan.from_routes(instance, routes, method="relaxed", stats=stats)
 
 
