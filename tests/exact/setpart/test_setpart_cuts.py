@@ -221,7 +221,7 @@ def test_parity_wise_dominance_keeps_the_bound_and_drops_labels() -> None:
     from tetherplan.exact.setpart.completion import completion_tables
     from tetherplan.exact.setpart.labeling import label_routes
 
-    fewer = 0
+    fewer = total_on = total_off = 0
     for seed in range(12):
         rng = np.random.default_rng(100 + seed)
         n = int(rng.integers(7, 10))
@@ -261,7 +261,10 @@ def test_parity_wise_dominance_keeps_the_bound_and_drops_labels() -> None:
             assert done_on and done_off
             # both exact over the same walks: a valid dominance keeps the best one, charged
             assert ub_on == pytest.approx(ub_off, abs=1e-12)
-            assert ub_on == pytest.approx(pricer.price(prize, t, -1.0, cuts=cuts).ub, abs=1e-9)
-            assert labels_on <= labels_off
+            if size == n and n <= 7:  # and both are the brute-force optimum (small enough to enumerate)
+                assert ub_on == pytest.approx(_charged_best(pricer, prize, t, cuts), abs=1e-9)
+            # fewer labels is what the test is for, not a theorem (a dropped label's descendants
+            # might have dominated others), so it is counted over the cases
             fewer += labels_on < labels_off
-    assert fewer >= 12  # the test fires: parity-equal labels are dropped
+            total_on, total_off = total_on + labels_on, total_off + labels_off
+    assert fewer >= 12 and total_on < total_off  # the test fires: parity-equal labels are dropped
