@@ -51,11 +51,16 @@ def main() -> None:
     ap.add_argument("--label-cap", type=int, help="labels per exact pricing call (default: the package's)")
     ap.add_argument("--certificate", type=Path, help="write the proof here when T is proven infeasible")
     ap.add_argument("--verify", type=Path, help="only re-check a certificate written by --certificate")
+    ap.add_argument("--no-parity", action="store_true", help="with --verify: without the parity-wise dominance")
     args = ap.parse_args()
     inst = read_tsplib(ROOT / "instances" / "tsplib" / f"{args.tsplib}.tsp", args.vehicles)
     if args.verify is not None:
         cert = Certificate.from_dict(json.loads(args.verify.read_text()))
-        print(f"certificate for T = {cert.makespan}: {'valid' if verify_certificate(inst, cert) else 'NOT valid'}")
+        started = time.perf_counter()
+        ok = verify_certificate(inst, cert, parity=not args.no_parity)
+        rule = "without" if args.no_parity else "with"
+        print(f"certificate for T = {cert.makespan}: {'valid' if ok else 'NOT valid'}", end=" ")
+        print(f"({rule} the parity-wise dominance, {time.perf_counter() - started:.1f} s)")
         return
     if args.makespan is None:
         ap.error("--makespan is required (unless --verify)")

@@ -108,6 +108,9 @@ def test_subset_rows_keep_the_bound_valid_and_enter_the_proofs() -> None:
         if b.certificate is not None:
             assert b.certificate.makespan == b.value
             assert verify_certificate(inst, b.certificate)
+            # small enough for the pricing to complete without the parity-wise test: the proof
+            # does not rest on it
+            assert verify_certificate(inst, b.certificate, parity=False)
             with_cuts += bool(b.certificate.cuts)
             bare = dataclasses.replace(b.certificate, cuts=(), sigma=(), memories=())
             needed += bool(b.certificate.cuts) and not verify_certificate(inst, bare)

@@ -125,8 +125,13 @@ def certificate_margin(pi: ArrayLike, ubs: Sequence[float], sigma: Sequence[floa
     return math.fsum([*pos, *(-float(x) for x in sigma)]) - math.fsum(max(0.0, float(u)) for u in ubs)
 
 
-def verify_certificate(instance: Instance, cert: Certificate, *, ng_size: int = DEFAULT_NG_SIZE) -> bool:
+def verify_certificate(
+    instance: Instance, cert: Certificate, *, ng_size: int = DEFAULT_NG_SIZE, parity: bool = True
+) -> bool:
     """Re-check ``cert`` from its ``pi`` and ``T`` alone: True when it proves ``T`` infeasible.
+
+    ``parity=False`` prices without the parity-wise dominance (:class:`.pricing.VehiclePricer`), a
+    re-check that does not rest on that rule (only weaker: it can fail where the default passes).
 
     The bounds use the certificate's ``ng_sets`` when it has them (checked to be neighbourhoods
     led by their own targets), else the ``ng_size`` nearest.  The claimed ``ub`` serve only as
@@ -155,6 +160,8 @@ def verify_certificate(instance: Instance, cert: Certificate, *, ng_size: int = 
         if len(cert.ng_sets) != instance.m or not all(valid_ng_sets(s, instance.n) for s in cert.ng_sets):
             return False
         pricers = [VehiclePricer(instance, k, ng_sets=cert.ng_sets[k]) for k in range(instance.m)]
+    for pricer in pricers:
+        pricer.parity = parity
     priced = vehicle_bounds(pricers, pi, cert.makespan, cert.ub, cuts)
     ubs = [max(float(c), res.ub) for c, res in zip(cert.ub, priced, strict=True)]
     return certificate_margin(pi, ubs, cert.sigma) > required_margin(pi)
