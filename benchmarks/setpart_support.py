@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
+import sys
 import time
 from pathlib import Path
 
@@ -52,6 +53,7 @@ def main() -> None:
     ap.add_argument("--certificate", type=Path, help="write the proof here when T is proven infeasible")
     ap.add_argument("--verify", type=Path, help="only re-check a certificate written by --certificate")
     ap.add_argument("--no-parity", action="store_true", help="with --verify: without the parity-wise dominance")
+    ap.add_argument("-v", "--verbose", action="store_true", help="progress lines of the trial on stderr")
     args = ap.parse_args()
     inst = read_tsplib(ROOT / "instances" / "tsplib" / f"{args.tsplib}.tsp", args.vehicles)
     if args.verify is not None:
@@ -69,7 +71,7 @@ def main() -> None:
         inst,
         10,
         time.perf_counter() + args.time_limit,
-        lambda *a: None,
+        (lambda fmt, *a: print(fmt % a, file=sys.stderr, flush=True)) if args.verbose else (lambda *a: None),
         args.dssr,
         pooled=True,
         recheck_walks=args.recheck_walks,

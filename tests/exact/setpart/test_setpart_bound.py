@@ -169,3 +169,15 @@ def test_rechecking_walks_keeps_the_bound_valid(monkeypatch: pytest.MonkeyPatch)
             assert b.certificate.makespan == b.value
             assert verify_certificate(inst, b.certificate)
     assert sum(drops) > 0  # the recheck ran: walks were dropped in some case
+
+
+def test_a_long_trial_reports_its_progress(monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture) -> None:
+    from tetherplan.exact.setpart import search
+
+    monkeypatch.setattr(search, "PROGRESS_EVERY", 0.0)  # every exact pricing round gets a line
+    inst = next(iter(long_routes(8, 500)))
+    with caplog.at_level("INFO", logger="tetherplan.exact.setpart"):
+        b = setpart_bound(inst, time_limit=30.0, progress=True)
+    running = [r.getMessage() for r in caplog.records if "running, round" in r.getMessage()]
+    assert running and all(inst.name in line and "phase1=" in line for line in running)
+    assert b.value <= solve_brute(inst).makespan * (1 + 1e-9) + 1e-9

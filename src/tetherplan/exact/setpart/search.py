@@ -34,6 +34,7 @@ FEASIBLE_EPS = 1e-7  # phase-1 objective below this: the covering LP counts as f
 HEURISTIC_ROUTES = 10  # routes per vehicle and call of the heuristic pricing
 HEURISTIC_LABELS = 300_000  # labels per heuristic call (its routes are real; it proves nothing)
 MIN_LABEL_CAP = 10_000  # the least label cap of an exact call near the deadline
+PROGRESS_EVERY = 30.0  # seconds between the progress lines of one long trial (exact pricing rounds)
 CUTS_PER_ROUND = 8  # subset-row cuts added per separation (MAX_CUTS in all); 16 made pricing heavier
 
 
@@ -183,6 +184,7 @@ class ColumnSearch:
         phase1 = float("nan")
         count = 0
         rechecked = False
+        began = last_line = time.perf_counter()
         while True:
             if time.perf_counter() > self.deadline:
                 return Trial(t, "time_limit", phase1, count), None
@@ -233,6 +235,13 @@ class ColumnSearch:
             ubs = [res.ub for res in priced]
             charges = self.rows.charges
             margin = certificate_margin(pi, ubs, charges)
+            if time.perf_counter() - last_line >= PROGRESS_EVERY:  # a trial can run for half an hour
+                last_line = time.perf_counter()
+                self.log(
+                    "setpart %s: T=%.6g running, round %d phase1=%.3g columns=%d cuts=%d margin=%.3g %.0fs",
+                    self.instance.name, t, count, phase1, len(self.master), len(self.master.cuts), margin,
+                    last_line - began,
+                )  # fmt: skip
             if margin > required_margin(pi):
                 if allow is not None:  # a node's proof: its bounds hold for the node's routes only
                     return Trial(t, "infeasible", phase1, count), None
