@@ -53,11 +53,11 @@ def improve_relaxed(
     :func:`relaxed_routes` does after its construction (same seed, same moves).  ``accept`` and
     ``neighbours`` are those of :class:`.search.ils.ImproveParams` (``None``: its defaults)."""
     from .search.ils import ImproveParams, improve_routes
+    from .search.state import NEIGHBOURS
 
-    knobs: dict[str, Any] = {"accept": accept}
-    if neighbours is not None:
-        knobs["neighbours"] = neighbours
-    res = improve_routes(instance, routes, ImproveParams(iterations=10**9, time_limit=seconds, seed=seed, **knobs))
+    k = NEIGHBOURS if neighbours is None else neighbours
+    params = ImproveParams(iterations=10**9, time_limit=seconds, seed=seed, accept=accept, neighbours=k)
+    res = improve_routes(instance, routes, params)
     if stats is not None:
         stats.update(improve_s=res.seconds, improve_rounds=res.rounds, makespan_before_improve=res.initial_makespan)
     return [list(r) for r in res.routes]
