@@ -163,9 +163,6 @@ def main() -> None:
     ap.add_argument(
         "--neighbours", type=int, nargs="+", default=[NEIGHBOURS], help="granular neighbours to run (0: full scans)"
     )
-    ap.add_argument(
-        "--no-segments", action="store_true", help="without the Or-opt moves between long routes (search.segments)"
-    )
     ap.add_argument("--engine", default="local")
     ap.add_argument("--no-ortools", action="store_true")
     ap.add_argument("--out", type=Path, default=Path("results/mtsp_bench.csv"))
@@ -193,7 +190,6 @@ def main() -> None:
                     engine=args.engine,
                     accept=accept,
                     neighbours=neighbours,
-                    segments=not args.no_segments,
                 )
                 # OR-Tools does not depend on the search's knobs: run once per (instance, m)
                 rows.append(run(args, name, m, seed, params, known, ortools=not args.no_ortools and index == 0))
@@ -221,7 +217,6 @@ def run(
         "seed": seed,
         "accept": params.temperature(n, m),  # the default resolved
         "neighbours": params.neighbours,
-        "segments": params.segments,
         "round_trip_bound": round_trip_bound(inst),
         "split": p_split.makespan,
         "split_s": split_s,

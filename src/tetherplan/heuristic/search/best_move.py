@@ -8,9 +8,7 @@ scans themselves.  :func:`best_pair_move` runs that loop compiled:
 
 * pairs in the order given, for each the four kinds in the order of
   :func:`.move_kernels.pair_scan` (that kernel, or :func:`.granular.granular_pair_scan` for a
-  pair of more than ``limit`` candidate target pairs when ``granular``), and for such a pair,
-  with ``segments``, the Or-opt moves of :func:`.segments.segment_scan` ``p -> q`` and
-  ``q -> p`` as kinds 4 and 5;
+  pair of more than ``limit`` candidate target pairs when ``granular``);
 * the same comparisons as the Python loop: a candidate replaces the best so far when it is
   :func:`better` (the tolerance test of :func:`.state.better`, the same floating-point
   operations), and a pair has an improving move when one of its candidates is better than
@@ -27,8 +25,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from .granular import granular_pair_scan
-from .move_kernels import others_max, pair_scan
-from .segments import segment_scan
+from .move_kernels import pair_scan
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -62,7 +59,6 @@ def best_pair_move(
     near: IntArray,
     where: IntArray,
     pos: IntArray,
-    segments: bool = False,
 ) -> tuple[float, float, int, int, int, BoolArray]:  # pragma: no cover - compiled
     """Best move over the pairs ``(ps[t], qs[t])``: ``(makespan, total, kind, index, t, improving)``.
 
@@ -72,22 +68,18 @@ def best_pair_move(
     objective ``(current_ms, current_tot)``.  ``near``, ``where`` and ``pos`` are read only for
     granular pairs.
     """
-    none = (np.inf, np.inf, -1)
     count = ps.shape[0]
     improving = np.zeros(count, dtype=np.bool_)
     best_ms, best_tot, best_kind, best_idx, best_t = 0.0, 0.0, -1, -1, -1
     for t in range(count):
         p, q = ps[t], qs[t]
         sp, sq = flat[starts[p] : starts[p + 1]], flat[starts[q] : starts[q + 1]]
-        seg_pq, seg_qp = none, none
         if granular and (sp.shape[0] - 2) * (sq.shape[0] - 2) > limit:
             found = granular_pair_scan(dist, dist_t, serv, times, speed, near, where, pos, sp, sq, p, q, total)
-            if segments:
-                seg_pq, seg_qp = segment_pair(dist, serv, times, speed, near, where, pos, sp, sq, p, q, total)
         else:
             found = pair_scan(dist, dist_t, serv, times, speed, sp, sq, p, q, total)
-        for kind in range(6):
-            ms, tot, idx = found[kind] if kind < 4 else (seg_pq if kind == 4 else seg_qp)
+        for kind in range(4):
+            ms, tot, idx = found[kind]
             if idx < 0:
                 continue
             if not improving[t] and better(ms, tot, current_ms, current_tot, rel):
@@ -95,39 +87,3 @@ def best_pair_move(
             if best_t < 0 or better(ms, tot, best_ms, best_tot, rel):
                 best_ms, best_tot, best_kind, best_idx, best_t = ms, tot, kind, idx, t
     return best_ms, best_tot, best_kind, best_idx, best_t, improving
-
-
-@njit(cache=True)
-def segment_pair(
-    dist: FloatArray,
-    serv: FloatArray,
-    times: FloatArray,
-    speed: FloatArray,
-    near: IntArray,
-    where: IntArray,
-    pos: IntArray,
-    sp: IntArray,
-    sq: IntArray,
-    p: int,
-    q: int,
-    total: float,
-) -> tuple[tuple[float, float, int], tuple[float, float, int]]:  # pragma: no cover - compiled
-    """The Or-opt scans ``p -> q`` and ``q -> p`` of a pair (frame as in :func:`.granular.granular_pair_scan`)."""
-    others = others_max(times, p, q)
-    none = (np.inf, np.inf, -1)
-    t_p, t_q = times[p], times[q]
-    pq = (
-        none
-        if sp.shape[0] < 4
-        else segment_scan(
-            dist, serv, near, where, pos, sp, sq, q, t_p, t_q, speed[p], speed[q], total - t_p - t_q, others
-        )
-    )
-    qp = (
-        none
-        if sq.shape[0] < 4
-        else segment_scan(
-            dist, serv, near, where, pos, sq, sp, p, t_q, t_p, speed[q], speed[p], total - t_q - t_p, others
-        )
-    )
-    return pq, qp

@@ -14,8 +14,6 @@ EJOR 231(1), 2013):
 * 2-opt* (tail exchange): routes ``p = P1 P2`` and ``q = Q1 Q2`` become ``P1 Q2`` and
   ``Q1 P2``, or, reversing, ``P1 rev(Q1)`` and ``rev(Q2) P2``.  Each vehicle still starts
   and ends at its own depot, so this is valid with one depot per vehicle;
-* Or-opt between routes, on long routes only (the granular pairs): a run of 2 or 3
-  consecutive targets moves to another route, as it is or reversed (:mod:`.segments`);
 * after every accepted move, the two routes are re-routed (exact Held-Karp up to 10
   targets, else 2-opt + Or-opt from the current order; see :mod:`tetherplan.heuristic.routing`); at the end
   of a round a longest route is re-routed exactly up to 14 targets, else with a few
@@ -101,9 +99,6 @@ class ImproveParams:
         (:mod:`tetherplan.heuristic.search.granular`; only with more than
         :data:`~tetherplan.heuristic.search.state.LONG_ROUTES` targets per vehicle); 0 scans
         every candidate of every pair.
-    segments : bool
-        Whether the granular pairs of long routes also get the Or-opt moves of
-        :mod:`tetherplan.heuristic.search.segments` (``False`` only to measure them).
     """
 
     iterations: int = 200
@@ -115,7 +110,6 @@ class ImproveParams:
     kick: str = "ruin"
     accept: float | None = None
     neighbours: int = NEIGHBOURS
-    segments: bool = True
 
     def __post_init__(self) -> None:
         if self.kick not in KICKS:
@@ -245,7 +239,7 @@ def improve_routes(
     _check_routes(instance, routes)
     start = time.perf_counter()
     deadline = start + params.time_limit if params.time_limit is not None else float("inf")
-    search = Search(instance, routes, params.neighbours, params.segments)
+    search = Search(instance, routes, params.neighbours)
     initial_key = search.key()
     initial = search.snapshot()
     rounds = 0

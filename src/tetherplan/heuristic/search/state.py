@@ -20,10 +20,9 @@ from ...instance import Instance
 from ...tours import cheapest_position, held_karp
 from ..routing import LONG_TOUR, iterated_local_search, local_search
 from ..routing_neighbours import neighbour_lists
-from .best_move import best_pair_move, segment_pair
+from .best_move import best_pair_move
 from .granular import granular_pair_scan
 from .move_kernels import best_insertion, others_max, pair_scan, relocate_scan, swap_scan, two_opt_star_scan
-from .segments import decode
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -59,9 +58,7 @@ def better(a: Key, b: Key) -> bool:
 class Search:
     """Mutable state of the local search: routes, tour times and the move evaluators."""
 
-    def __init__(
-        self, instance: Instance, routes: Sequence[Sequence[int]], neighbours: int = NEIGHBOURS, segments: bool = True
-    ) -> None:
+    def __init__(self, instance: Instance, routes: Sequence[Sequence[int]], neighbours: int = NEIGHBOURS) -> None:
         n, m = instance.n, instance.m
         pts = np.vstack([instance.targets, instance.depots])
         self.n, self.m = n, m
@@ -75,7 +72,6 @@ class Search:
         self.version = [0] * m  # bumped whenever a route changes
         self.stale: dict[tuple[int, int], tuple[int, int]] = {}  # pair -> versions with no improving move
         self.neighbours = neighbours if long_routes(n, m) else 0  # 0: always the full scans
-        self.segments = segments  # Or-opt between the routes of granular pairs (:mod:`.segments`)
         self._lists: dict[int, IntArray] = {}  # k -> the targets' k nearest targets, built on first use
 
     # --- objective -----------------------------------------------------------------
@@ -117,16 +113,6 @@ class Search:
     # Each evaluator returns (key, apply) for the best candidate of its kind, or None; the
     # scans over all candidates are the compiled kernels of move_kernels, which return the
     # key and the candidate's flat index, decoded here.
-    def _segment_move(self, p: int, q: int, idx: int) -> Callable[[], None]:
-        i, length, reverse, e = decode(idx, len(self.routes[p]), len(self.routes[q]))
-
-        def apply() -> None:
-            seg = self.routes[p][i : i + length]
-            del self.routes[p][i : i + length]
-            self.routes[q][e:e] = seg[::-1] if reverse else seg
-
-        return apply
-
     def _relocate_move(self, p: int, q: int, idx: int) -> Callable[[], None]:
         i, e = divmod(idx, len(self.routes[q]) + 1)
 
@@ -205,32 +191,21 @@ class Search:
     ) -> tuple[tuple[float, float, int], ...]:
         """The compiled scans of pair ``(p, q)``: ``(makespan, total, index)`` per kind, index -1 for none.
 
-        The four kinds of :meth:`pair_moves`, then the Or-opt moves ``p -> q`` and ``q -> p``
-        (:mod:`.segments`; only on a granular pair with :attr:`segments`).  ``places`` caches
-        :meth:`_places` of ``seqs`` (empty until a granular scan needs it).  The reference of the
-        compiled loop of :meth:`_best_move`, for the tests.
+        ``places`` caches :meth:`_places` of ``seqs`` (empty until a granular scan needs it).
         """
         sp, sq = seqs[p], seqs[q]
-        none = (np.inf, np.inf, -1)
         if self.neighbours <= 0 or (len(sp) - 2) * (len(sq) - 2) <= GRANULAR:
-            found = pair_scan(self.dist, self.dist_t, self.serv, self.times, self.speed, sp, sq, p, q, total)
-            return (*found, none, none)
+            return pair_scan(self.dist, self.dist_t, self.serv, self.times, self.speed, sp, sq, p, q, total)
         if not places:
             places.append(self._places(seqs))
         where, pos = places[0]
         near = self._target_lists(self.neighbours)
-        found = granular_pair_scan(
+        return granular_pair_scan(
             self.dist, self.dist_t, self.serv, self.times, self.speed, near, where, pos, sp, sq, p, q, total
         )
-        if not self.segments:
-            return (*found, none, none)
-        pq, qp = segment_pair(self.dist, self.serv, self.times, self.speed, near, where, pos, sp, sq, p, q, total)
-        return (*found, pq, qp)
 
     def _move(self, kind: int, p: int, q: int, idx: int) -> Callable[[], None]:
         """The move of ``kind`` (an index into :meth:`pair_moves`) with flat candidate index ``idx``."""
-        if kind >= 4:  # Or-opt, p -> q or q -> p
-            return self._segment_move(p, q, idx) if kind == 4 else self._segment_move(q, p, idx)
         if kind < 2:
             return self._relocate_move(p, q, idx) if kind == 0 else self._relocate_move(q, p, idx)
         return self._swap_move(p, q, idx) if kind == 2 else self._tail_move(p, q, idx)
@@ -238,7 +213,7 @@ class Search:
     def pair_moves(self, p: int, q: int) -> list[tuple[Key, Callable[[], None]] | None]:
         """``[relocate(p, q), relocate(q, p), swap(p, q), two_opt_star(p, q)]`` in one compiled call."""
         seqs = [self._seq(k) for k in range(self.m)]
-        found = self._pair_scan(p, q, seqs, float(self.times.sum()), [])[:4]
+        found = self._pair_scan(p, q, seqs, float(self.times.sum()), [])
         return [
             None if idx < 0 else ((ms, tot), self._move(kind, p, q, idx)) for kind, (ms, tot, idx) in enumerate(found)
         ]
@@ -309,7 +284,6 @@ class Search:
         ms, tot, kind, idx, t, improving = best_pair_move(
             self.dist, self.dist_t, self.serv, self.times, self.speed, np.concatenate(seqs), starts, ps, qs,
             float(self.times.sum()), current[0], current[1], TOL, granular, GRANULAR, near, where, pos,
-            self.segments,
         )  # fmt: skip
         for (p, q), found in zip(pairs, improving.tolist(), strict=True):
             if not found:
