@@ -163,6 +163,8 @@ def main() -> None:
     ap.add_argument(
         "--neighbours", type=int, nargs="+", default=[NEIGHBOURS], help="granular neighbours to run (0: full scans)"
     )
+    ap.add_argument("--kick-size", type=int, default=ImproveParams.kick_size, help="ImproveParams.kick_size")
+    ap.add_argument("--kick-growth", type=int, default=ImproveParams.kick_growth, help="ImproveParams.kick_growth")
     ap.add_argument("--engine", default="local")
     ap.add_argument("--no-ortools", action="store_true")
     ap.add_argument("--out", type=Path, default=Path("results/mtsp_bench.csv"))
@@ -190,6 +192,8 @@ def main() -> None:
                     engine=args.engine,
                     accept=accept,
                     neighbours=neighbours,
+                    kick_size=args.kick_size,
+                    kick_growth=args.kick_growth,
                 )
                 # OR-Tools does not depend on the search's knobs: run once per (instance, m)
                 rows.append(run(args, name, m, seed, params, known, ortools=not args.no_ortools and index == 0))
@@ -217,6 +221,8 @@ def run(
         "seed": seed,
         "accept": params.temperature(n, m),  # the default resolved
         "neighbours": params.neighbours,
+        "kick_size": params.kick_size,
+        "kick_growth": params.kick_growth,
         "round_trip_bound": round_trip_bound(inst),
         "split": p_split.makespan,
         "split_s": split_s,

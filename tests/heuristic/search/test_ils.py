@@ -158,3 +158,25 @@ def test_zero_time_budget_still_returns_a_valid_plan() -> None:
     res = improve_routes(inst, routes, ImproveParams(iterations=50, time_limit=0.0))
     assert sorted(t for r in res.routes for t in r) == list(range(inst.n))
     assert res.makespan <= _key(inst, routes)[0] + 1e-12
+
+
+def test_kicks_grow_while_the_search_stalls_unless_the_growth_is_zero(monkeypatch: pytest.MonkeyPatch) -> None:
+    sizes: list[int] = []
+    kick = Search.ruin_kick
+
+    def recording(self: Search, rng: np.random.Generator, size: int) -> None:
+        sizes.append(size)
+        kick(self, rng, size)
+
+    monkeypatch.setattr(Search, "ruin_kick", recording)
+    inst = _random_instance(40, 3, 2)
+    routes = _random_routes(inst, 2)
+    improve_routes(inst, routes, ImproveParams(iterations=60, seed=3, kick_size=2, kick_growth=0))
+    assert sizes == [2] * 60
+    sizes.clear()
+    improve_routes(inst, routes, ImproveParams(iterations=60, seed=3, kick_size=2, kick_growth=1))
+    assert len(sizes) == 60 and max(sizes) > 2  # a round without a new best already grows the next kick
+    assert all(size % 2 == 0 and size <= inst.n // 4 for size in sizes)
+    for bad in ({"kick_size": 0}, {"kick_growth": -1}):
+        with pytest.raises(TetherplanError, match="kick"):
+            ImproveParams(**bad)

@@ -73,8 +73,11 @@ class ImproveParams:
     seed : int
         Seed of the kicks.
     kick_size : int
-        Least number of targets a kick moves; it grows by this much after every 25
-        rounds without a new best (up to a quarter of the targets).
+        Least number of targets a kick moves; it grows by this much after every
+        ``kick_growth`` rounds without a new best (up to a quarter of the targets).
+    kick_growth : int
+        Rounds without a new best after which the kick grows by ``kick_size``; 0 keeps
+        the size fixed.
     route_kicks : int
         Double-bridge kicks when a longest route above the exact limit is re-routed
         at the end of a round.
@@ -105,6 +108,7 @@ class ImproveParams:
     time_limit: float | None = None
     seed: int = 0
     kick_size: int = 3
+    kick_growth: int = 25
     route_kicks: int = 20
     engine: str = "local"
     kick: str = "ruin"
@@ -120,6 +124,10 @@ class ImproveParams:
             raise TetherplanError(f"unknown improvement engine '{self.engine}' (known: {', '.join(ENGINES)})")
         if self.neighbours < 0:
             raise TetherplanError(f"neighbours must not be negative, got {self.neighbours}")
+        if self.kick_size < 1 or self.kick_growth < 0:
+            raise TetherplanError(
+                f"kick_size must be positive and kick_growth not negative, got {self.kick_size} and {self.kick_growth}"
+            )
         if self.iterations < 0:
             raise TetherplanError(f"iterations must not be negative, got {self.iterations}")
         if self.time_limit is not None and self.time_limit < 0:
@@ -185,8 +193,9 @@ def _local(search: Search, params: ImproveParams, deadline: float, rounds: int) 
         if time.perf_counter() >= deadline:
             done -= 1
             break
-        # kicks grow while the search stalls: size * (1 + rounds without a new best // 25)
-        size = min(max(1, search.n // 4), params.kick_size * (1 + stall // 25))
+        # kicks grow while the search stalls: size * (1 + rounds without a new best // growth)
+        steps = stall // params.kick_growth if params.kick_growth else 0
+        size = min(max(1, search.n // 4), params.kick_size * (1 + steps))
         if params.kick == "ruin":
             search.ruin_kick(rng, size)
         else:
