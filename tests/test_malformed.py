@@ -96,6 +96,7 @@ def test_search_knobs_need_relaxed_improve_and_sane_values(tmp_path, capsys, mon
     cases = [
         (["--method", "relaxed", "--accept", "0.01"], "give --improve SECONDS too"),
         (["--method", "relaxed", "--improve", "0.1", "--accept", "-1"], "--accept must be a non-negative"),
+        (["--method", "relaxed", "--improve", "0.1", "--accept", "inf"], "--accept must be a non-negative finite"),
         (["--method", "relaxed", "--improve", "0.1", "--neighbours", "-3"], "--neighbours must be a non-negative"),
         (["--method", "proposed", "--neighbours", "5"], "has no option 'neighbours'"),
     ]

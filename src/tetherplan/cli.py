@@ -121,8 +121,8 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     if args.improve is not None and args.improve < 0:
         raise _bad(f"--improve must be a non-negative number of seconds, got {args.improve}")
     if args.accept is not None:
-        if not args.accept >= 0:
-            raise _bad(f"--accept must be a non-negative fraction of the makespan, got {args.accept}")
+        if not 0 <= args.accept < float("inf"):  # NaN fails too
+            raise _bad(f"--accept must be a non-negative finite fraction of the makespan, got {args.accept}")
         options["accept"] = args.accept
     if args.neighbours is not None:
         if args.neighbours < 0:

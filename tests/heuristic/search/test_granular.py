@@ -159,6 +159,12 @@ def test_neighbours_must_not_be_negative() -> None:
         ImproveParams(neighbours=-1)
 
 
+@pytest.mark.parametrize("accept", [-0.01, float("nan"), float("inf")])
+def test_the_temperature_must_be_a_finite_non_negative_fraction(accept: float) -> None:
+    with pytest.raises(TetherplanError, match="accept"):
+        ImproveParams(accept=accept)
+
+
 def test_the_default_temperature_anneals_only_long_routes() -> None:
     params = ImproveParams()
     assert params.temperature(LONG_ROUTES * 4, 4) == 0.0

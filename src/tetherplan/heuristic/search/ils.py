@@ -118,8 +118,8 @@ class ImproveParams:
     def __post_init__(self) -> None:
         if self.kick not in KICKS:
             raise TetherplanError(f"unknown kick '{self.kick}' (known: {', '.join(KICKS)})")
-        if self.accept is not None and self.accept < 0:
-            raise TetherplanError(f"accept must not be negative, got {self.accept}")
+        if self.accept is not None and not 0.0 <= self.accept < float("inf"):  # NaN fails too
+            raise TetherplanError(f"accept must be a finite fraction, not negative, got {self.accept}")
         if self.engine not in ENGINES:
             raise TetherplanError(f"unknown improvement engine '{self.engine}' (known: {', '.join(ENGINES)})")
         if self.neighbours < 0:
