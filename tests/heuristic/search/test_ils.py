@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 import pytest
 
@@ -180,3 +182,15 @@ def test_kicks_grow_while_the_search_stalls_unless_the_growth_is_zero(monkeypatc
     for bad in ({"kick_size": 0}, {"kick_growth": -1}):
         with pytest.raises(TetherplanError, match="kick"):
             ImproveParams(**bad)
+
+
+def test_a_long_search_logs_its_progress(monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture) -> None:
+    import tetherplan.heuristic.search.ils as ils
+
+    monkeypatch.setattr(ils, "PROGRESS_EVERY", 0.0)  # a line every round
+    inst = _random_instance(20, 3, 1)
+    with caplog.at_level(logging.INFO, logger="tetherplan.heuristic.search.ils"):
+        res = improve_routes(inst, _random_routes(inst, 1), ImproveParams(iterations=4, seed=0))
+    lines = [r.getMessage() for r in caplog.records if r.getMessage().startswith("improve: round")]
+    assert len(lines) == res.rounds == 4
+    assert lines[0].startswith("improve: round 1, best makespan ")

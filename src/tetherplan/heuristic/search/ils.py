@@ -56,6 +56,7 @@ log = logging.getLogger(__name__)
 FloatArray = NDArray[np.float64]
 ENGINES = ("local", "ortools", "local+ortools")
 LONG_ROUTE_ACCEPT = 0.01  # chosen on rat783 and pr439 with m = 7 (0, 0.003, 0.01, 0.03 tried)
+PROGRESS_EVERY = 10.0  # seconds between the progress lines of a long search (logged at INFO)
 KICKS = ("ruin", "random")
 
 
@@ -187,12 +188,17 @@ def _local(search: Search, params: ImproveParams, deadline: float, rounds: int) 
     best_key, best = search.key(), search.snapshot()
     current, current_key = best, best_key
     start = time.perf_counter()
+    last_line = start
     stall = 0
     done = 0
     for done in range(1, rounds + 1):
-        if time.perf_counter() >= deadline:
+        now = time.perf_counter()
+        if now >= deadline:
             done -= 1
             break
+        if now - last_line >= PROGRESS_EVERY:  # a 60 s search at n = 1000 would say nothing otherwise
+            last_line = now
+            log.info("improve: round %d, best makespan %.6g, %.1f s", done, best_key[0], now - start)
         # kicks grow while the search stalls: size * (1 + rounds without a new best // growth)
         steps = stall // params.kick_growth if params.kick_growth else 0
         size = min(max(1, search.n // 4), params.kick_size * (1 + steps))
