@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 
 from tetherplan import check_plan, generate_instance
@@ -77,3 +79,21 @@ def test_progress_is_logged_at_info(caplog: pytest.LogCaptureFixture) -> None:
     incumbents = [float(line.split()[3]) for line in lines if line.startswith("anytime: new incumbent")]
     assert incumbents == sorted(incumbents, reverse=True)  # each one shorter than the last
     assert not incumbents or incumbents[-1] == pytest.approx(res.makespan, rel=1e-5)
+
+
+@pytest.mark.parametrize("accept", [None, 0.0, 0.02])
+def test_stage_one_anneals_at_relax_accept(accept: float | None, monkeypatch: pytest.MonkeyPatch) -> None:
+    import tetherplan.heuristic.search.anytime as anytime
+
+    seen = []
+    improve = anytime.improve_routes
+
+    def recording(instance, routes, params):  # type: ignore[no-untyped-def]
+        seen.append(params.accept)
+        return improve(instance, routes, params)
+
+    monkeypatch.setattr(anytime, "improve_routes", recording)
+    res = anytime_search(generate_instance(10, 3, 4), replace(SMALL, relax_accept=accept))
+    assert seen == [accept]
+    assert res.makespan < float("inf")
+    assert AnytimeParams().relax_accept == anytime.LONG_ROUTE_ACCEPT  # stage 1 anneals by default

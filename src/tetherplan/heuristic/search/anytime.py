@@ -4,7 +4,8 @@ Four stages share the budget (a wall-clock limit for the CLI, or round counts fo
 
 1. *Tether-free routes*: the primal-dual routes (Algorithms 1-4) improved by the min-max
    iterated local search of :mod:`tetherplan.heuristic.search.ils` for ``relax_share`` of
-   the budget (what ``relaxed --improve`` does with the whole budget).
+   the budget (what ``relaxed --improve`` does with the whole budget, except that it anneals
+   on routes of every length, at ``relax_accept``).
 2. *Tangles resolved*: the hybrid coordination (Algorithm 5, with the time-scheduling-only
    comparison of its lines 30-31) of these routes and of the primal-dual ones (what plain
    ``improved`` resolves); the better is refined by the step of
@@ -34,7 +35,7 @@ from ..coordination.refine import RefineParams, refine, shorten_waits
 from ..coordination.resolve import coordinate
 from ..coordination.schedule import Schedule
 from ..relaxed import relaxed_routes
-from .ils import ImproveParams, improve_routes
+from .ils import LONG_ROUTE_ACCEPT, ImproveParams, improve_routes
 from .tangle_cost import TangleCost
 from .walk import Incumbent, walk
 
@@ -63,6 +64,11 @@ class AnytimeParams:
         Rounds of stage 3 without a new incumbent before the walk returns to its routes.
     kick_size : int
         Least number of targets a ruin-and-recreate kick moves.
+    relax_accept : float or None
+        Annealing temperature of stage 1 (:class:`.ils.ImproveParams` ``accept``), on every
+        route length: :data:`.ils.LONG_ROUTE_ACCEPT` by default, where ``relaxed --improve``
+        anneals long routes only (``results/anytime_tuning/README.md``, "At S = 5 s, annealing
+        in stage 1"); ``None``: that class's default.
     seed : int
         Seed of the routing, the tether-free search and the kicks.
     """
@@ -76,6 +82,7 @@ class AnytimeParams:
     refine_share: float = 0.15
     restart: int = 15
     kick_size: int = 2
+    relax_accept: float | None = LONG_ROUTE_ACCEPT
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -127,7 +134,12 @@ def anytime_search(instance: Instance, params: AnytimeParams | None = None) -> A
     imp = improve_routes(
         instance,
         routes,
-        ImproveParams(iterations=10**9 if limit is not None else p.relax_rounds, time_limit=relax_limit, seed=p.seed),
+        ImproveParams(
+            iterations=10**9 if limit is not None else p.relax_rounds,
+            time_limit=relax_limit,
+            seed=p.seed,
+            accept=p.relax_accept,
+        ),
     )
     tether_free = [list(r) for r in imp.routes]
     stats.update(tether_free_makespan=imp.makespan, relax_rounds=imp.rounds, relax_s=time.perf_counter() - start)
