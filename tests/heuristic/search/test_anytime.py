@@ -60,6 +60,8 @@ def test_more_rounds_never_hurt_on_a_fixed_seed() -> None:
         {"rounds": -1},
         {"relax_share": 0.9, "refine_share": 0.1},
         {"refine_share": -0.1},
+        {"relax_accept": -0.01},
+        {"relax_accept": float("nan")},
     ],
 )
 def test_bad_parameters_are_refused(bad: dict) -> None:

@@ -92,6 +92,8 @@ class AnytimeParams:
             raise TetherplanError("round counts of the anytime search must not be negative")
         if min(self.relax_share, self.refine_share) < 0 or self.relax_share + 2 * self.refine_share > 1:
             raise TetherplanError("the budget shares must be non-negative and leave room for the search")
+        if self.relax_accept is not None:
+            ImproveParams(accept=self.relax_accept)  # its check, here before any stage runs
 
 
 @dataclass
