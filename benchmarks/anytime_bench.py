@@ -90,12 +90,7 @@ def tuning(args: argparse.Namespace) -> tuple[str, list] | None:
     if not args.tune:
         return None
     name, *texts = args.tune
-    defaults = AnytimeParams()
-    # a knob whose default is None (e.g. relax_accept: the search's own default) takes floats
-    knobs = {
-        f.name: float if getattr(defaults, f.name) is None else type(getattr(defaults, f.name))
-        for f in fields(AnytimeParams)
-    }
+    knobs = {f.name: type(getattr(AnytimeParams(), f.name)) for f in fields(AnytimeParams)}
     knobs.pop("time_limit")
     knobs.pop("seed")
     if name not in knobs or not texts:
