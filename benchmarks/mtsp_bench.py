@@ -8,7 +8,9 @@ distances) and each ``m``:
   cut into ``m`` consecutive pieces by an exact min-max split (dynamic programme), each
   piece flown from and back to the depot;
 * ``improve``: :func:`tetherplan.heuristic.search.ils.improve_routes` seeded with ``split``,
-  given ``--seconds`` of wall time;
+  given ``--seconds`` of wall time.  With ``--start auto`` (the search's default) and more than
+  50 targets per vehicle the search starts from its sweep sectors instead (the ``start`` column
+  says which); ``--start input`` keeps the split, ``--start sweep`` forces the sectors;
 * ``ortools``: the cold-start OR-Tools baseline (:func:`ortools_plan`) with the same time.
 
 Every plan is checked with ``check_plan(tethers=False)``; ``round_trip_bound`` (a valid
@@ -48,8 +50,9 @@ from tetherplan.bounds import round_trip_bound
 from tetherplan.check import check_plan
 from tetherplan.heuristic.ortools import ortools_plan
 from tetherplan.heuristic.routing import local_search, route
-from tetherplan.heuristic.search.ils import ImproveParams, improve_routes
+from tetherplan.heuristic.search.ils import STARTS, ImproveParams, improve_routes
 from tetherplan.heuristic.search.state import NEIGHBOURS
+from tetherplan.heuristic.search.sweep import use_sweep
 from tetherplan.instance import Instance
 from tetherplan.plan import Plan
 from tetherplan.tours import nearest_neighbour, two_opt
@@ -166,6 +169,7 @@ def main() -> None:
     ap.add_argument("--kick-size", type=int, default=ImproveParams.kick_size, help="ImproveParams.kick_size")
     ap.add_argument("--kick-growth", type=int, default=ImproveParams.kick_growth, help="ImproveParams.kick_growth")
     ap.add_argument("--engine", default="local")
+    ap.add_argument("--start", default="auto", choices=STARTS, help="ImproveParams.start (auto: the sweep at scale)")
     ap.add_argument("--no-ortools", action="store_true")
     ap.add_argument("--out", type=Path, default=Path("results/mtsp_bench.csv"))
     ap.add_argument("--reevaluate-tours", type=Path, help="folder of LKH-3 tours: write --best-known and stop")
@@ -194,6 +198,7 @@ def main() -> None:
                     neighbours=neighbours,
                     kick_size=args.kick_size,
                     kick_growth=args.kick_growth,
+                    start=args.start,
                 )
                 # OR-Tools does not depend on the search's knobs: run once per (instance, m)
                 rows.append(run(args, name, m, seed, params, known, ortools=not args.no_ortools and index == 0))
@@ -223,6 +228,7 @@ def run(
         "neighbours": params.neighbours,
         "kick_size": params.kick_size,
         "kick_growth": params.kick_growth,
+        "start": "sweep" if use_sweep(inst, params.start) else "split",  # where the search started
         "round_trip_bound": round_trip_bound(inst),
         "split": p_split.makespan,
         "split_s": split_s,

@@ -137,6 +137,9 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     if args.neighbours is not None:
         _improve_option("--neighbours", "neighbours", args.neighbours, "a non-negative count")
         options["neighbours"] = args.neighbours
+    if args.start is not None:
+        _improve_option("--start", "start", args.start, "auto, input or sweep")
+        options["start"] = args.start
     if args.solver is not None:
         options["solver"] = args.solver
     if args.time_step is not None:
@@ -407,6 +410,12 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         metavar="K",
         help="relaxed --improve: nearest targets kept by the granular scans of long routes (0: full scans; default 20)",
+    )
+    p.add_argument(
+        "--start",
+        metavar="WHERE",
+        help="relaxed --improve: where the search starts: input (the primal-dual routes), sweep (sectors around a "
+        "depot all vehicles share) or auto (the sweep with one depot and over 50 targets per vehicle; default)",
     )
     p.add_argument("--time-step", type=float, metavar="D", help="time step of --method exact (s, default 0.25)")
     p.add_argument(

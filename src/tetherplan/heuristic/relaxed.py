@@ -16,9 +16,10 @@ def relaxed_routes(
     improve: float | None = None,
     accept: float | None = None,
     neighbours: int | None = None,
+    start: str | None = None,
 ) -> tuple[list[list[int]], dict]:
     """Primal-dual routes (tethers ignored), optionally improved for ``improve`` seconds
-    (:func:`improve_relaxed`, with the search's ``accept`` and ``neighbours`` if given)."""
+    (:func:`improve_relaxed`, with the search's ``accept``, ``neighbours`` and ``start`` if given)."""
     from .primal_dual.solve import solve_primal_dual
     from .routing import route
 
@@ -34,7 +35,14 @@ def relaxed_routes(
     }
     if improve:
         routes = improve_relaxed(
-            instance, routes, seed=seed, seconds=improve, stats=stats, accept=accept, neighbours=neighbours
+            instance,
+            routes,
+            seed=seed,
+            seconds=improve,
+            stats=stats,
+            accept=accept,
+            neighbours=neighbours,
+            start=start,
         )
     return routes, stats
 
@@ -48,16 +56,30 @@ def improve_relaxed(
     stats: dict | None = None,
     accept: float | None = None,
     neighbours: int | None = None,
+    start: str | None = None,
 ) -> list[list[int]]:
     """The local search of ``relaxed --improve`` on ``routes`` for ``seconds``: what
-    :func:`relaxed_routes` does after its construction (same seed, same moves).  ``accept`` and
-    ``neighbours`` are those of :class:`.search.ils.ImproveParams` (``None``: its defaults)."""
+    :func:`relaxed_routes` does after its construction (same seed, same moves).  ``accept``,
+    ``neighbours`` and ``start`` are those of :class:`.search.ils.ImproveParams` (``None``: its
+    defaults); ``stats`` gets ``improve_start``, where the search started."""
     from .search.ils import ImproveParams, improve_routes
     from .search.state import NEIGHBOURS
 
     k = NEIGHBOURS if neighbours is None else neighbours
-    params = ImproveParams(iterations=10**9, time_limit=seconds, seed=seed, accept=accept, neighbours=k)
+    params = ImproveParams(
+        iterations=10**9,
+        time_limit=seconds,
+        seed=seed,
+        accept=accept,
+        neighbours=k,
+        start=ImproveParams.start if start is None else start,
+    )
     res = improve_routes(instance, routes, params)
     if stats is not None:
-        stats.update(improve_s=res.seconds, improve_rounds=res.rounds, makespan_before_improve=res.initial_makespan)
+        stats.update(
+            improve_s=res.seconds,
+            improve_rounds=res.rounds,
+            makespan_before_improve=res.initial_makespan,
+            improve_start=res.start,
+        )
     return [list(r) for r in res.routes]

@@ -23,14 +23,17 @@ def run_relaxed(
     improve: float | None = None,
     accept: float | None = None,
     neighbours: int | None = None,
+    start: str | None = None,
 ) -> Plan:
     """Primal-dual routes flown as they are (``time_limit`` is not used: ``improve`` sets the search time);
-    ``accept`` and ``neighbours`` tune that search (:class:`..heuristic.search.ils.ImproveParams`)."""
-    if (accept is not None or neighbours is not None) and not improve:
+    ``accept``, ``neighbours`` and ``start`` tune that search (:class:`..heuristic.search.ils.ImproveParams`)."""
+    if (accept is not None or neighbours is not None or start is not None) and not improve:
         from ..errors import TetherplanError
 
-        raise TetherplanError("accept and neighbours tune the search of --improve; give --improve SECONDS too")
-    routes, stats = relaxed_routes(instance, seed=seed, improve=improve, accept=accept, neighbours=neighbours)
+        raise TetherplanError("accept, neighbours and start tune the search of --improve; give --improve SECONDS too")
+    routes, stats = relaxed_routes(
+        instance, seed=seed, improve=improve, accept=accept, neighbours=neighbours, start=start
+    )
     return Plan.from_routes(instance, routes, method="relaxed", stats=stats)
 
 

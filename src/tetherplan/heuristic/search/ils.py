@@ -55,6 +55,7 @@ from ...instance import Instance
 from ..routing import EXACT_LIMIT
 from .allocations import LIMIT, listable, ranked_route_sets
 from .state import NEIGHBOURS, Search, better, long_routes
+from .sweep import sweep_routes, use_sweep
 
 log = logging.getLogger(__name__)
 
@@ -63,6 +64,7 @@ ENGINES = ("local", "ortools", "local+ortools")
 LONG_ROUTE_ACCEPT = 0.01  # chosen on rat783 and pr439 with m = 7 (0, 0.003, 0.01, 0.03 tried)
 PROGRESS_EVERY = 10.0  # seconds between the progress lines of a long search (logged at INFO)
 KICKS = ("ruin", "random")
+STARTS = ("auto", "input", "sweep")
 
 
 @dataclass(frozen=True)
@@ -112,6 +114,13 @@ class ImproveParams:
         On instances with at most this many allocations (``m ** n``, and
         :func:`.allocations.listable`), the search starts from the best of them all with optimal
         tours when that beats the input; 0 never.
+    start : str
+        Where the local search starts: ``input`` (the given routes), ``sweep`` (angular sectors
+        around a depot that all vehicles share, :func:`.sweep.sweep_routes`), or ``auto`` (the
+        default): the sweep with one depot and long routes for the ``local`` engines, else the
+        input.  On instances whose allocations are listed (``allocations``), the best listed one
+        is the start.  Whatever the start,
+        the input is returned if the search found nothing better.
     """
 
     iterations: int = 200
@@ -125,10 +134,13 @@ class ImproveParams:
     accept: float | None = None
     neighbours: int = NEIGHBOURS
     allocations: int = LIMIT
+    start: str = "auto"
 
     def __post_init__(self) -> None:
         if self.allocations < 0:
             raise TetherplanError(f"allocations must not be negative, got {self.allocations}")
+        if self.start not in STARTS:
+            raise TetherplanError(f"unknown start '{self.start}' (known: {', '.join(STARTS)})")
         if self.kick not in KICKS:
             raise TetherplanError(f"unknown kick '{self.kick}' (known: {', '.join(KICKS)})")
         if self.accept is not None and not 0.0 <= self.accept < float("inf"):  # NaN fails too
@@ -171,6 +183,9 @@ class ImproveResult:
         Improving moves applied (an accepted OR-Tools result counts as one).
     seconds : float
         Wall time.
+    start : str
+        Where the search started: ``input``, ``listed`` (the best listed allocation) or ``sweep``
+        (:attr:`ImproveParams.start`).
     """
 
     routes: tuple[tuple[int, ...], ...]
@@ -181,6 +196,7 @@ class ImproveResult:
     rounds: int
     moves: int
     seconds: float
+    start: str = "input"
 
 
 def _check_routes(instance: Instance, routes: Sequence[Sequence[int]]) -> None:
@@ -269,6 +285,8 @@ def improve_routes(
     search = Search(instance, routes, params.neighbours)
     initial_key = search.key()
     initial = search.snapshot()
+    began = "input"
+    sweep = use_sweep(instance, params.start) and (params.start == "sweep" or params.engine != "ortools")
     if listable(instance, params.allocations):
         # a few thousand allocations: start from the best of them all (with optimal tours), which the
         # search can then only shorten in total; on gaps-n6-m3-s2 it had missed it by 0.09 %
@@ -276,6 +294,13 @@ def improve_routes(
         if better(best.key(), search.key()):
             search.restore((best.routes, best.times))
             search.moves += 1  # as an accepted OR-Tools result counts one
+            began = "listed"
+    elif sweep:
+        # petals around the shared depot, as LKH-3's best-known tours are (module sweep); the
+        # search from a split TSP tour kept routes crossing each other (pr1002, m = 10)
+        sectors = sweep_routes(instance)
+        search.restore((sectors, np.array([search.tour_time(k, r) for k, r in enumerate(sectors)])))
+        began = "sweep"
     rounds = 0
     if params.engine in ("local", "local+ortools"):
         local_deadline = deadline
@@ -297,6 +322,7 @@ def improve_routes(
         rounds=rounds,
         moves=search.moves,
         seconds=time.perf_counter() - start,
+        start=began,
     )
 
 
