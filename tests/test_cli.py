@@ -103,3 +103,20 @@ def test_relaxed_improve_takes_the_search_knobs(tmp_path):
     stats = json.loads(plan.read_text())["stats"]
     assert stats["accept"] == 0.0 and stats["neighbours"] == 0 and stats["improve"] == 0.2
     assert stats["check"] == "ok"
+
+
+def test_relaxed_improve_start_flag(tmp_path, capsys):
+    plan = tmp_path / "p.json"
+    args = ["solve", str(DATA / "tiny.json"), "--method", "relaxed", "--out", str(plan)]
+    assert main([*args, "--improve", "0.2", "--start", "input"]) == 0
+    stats = json.loads(plan.read_text())["stats"]
+    assert stats["start"] == "input" and stats["improve_start"] in ("input", "listed")
+    capsys.readouterr()
+    for extra, message in [
+        (["--improve", "0.2", "--start", "petals"], "--start must be auto, input or sweep, got petals"),
+        (["--improve", "0.2", "--start", "sweep"], "needs every vehicle at one depot"),
+        (["--start", "input"], "give --improve SECONDS too"),
+    ]:
+        assert main([*args, *extra]) != 0
+        err = capsys.readouterr().err
+        assert message in err and err.count("\n") == 1, err

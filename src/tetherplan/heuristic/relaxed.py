@@ -23,7 +23,7 @@ def relaxed_routes(
     from .primal_dual.solve import solve_primal_dual
     from .routing import route
 
-    start = time.perf_counter()
+    began = time.perf_counter()
     pd = solve_primal_dual(instance, polish=lambda c, s, nodes: route(c, s, nodes, seed=seed))
     routes = [list(r) for r in pd.routes]
     stats: dict[str, Any] = {
@@ -31,7 +31,7 @@ def relaxed_routes(
         "dual_bound": pd.dual_bound,
         "w_trials": pd.trials,
         "pd_events": pd.events,
-        "relaxed_s": time.perf_counter() - start,
+        "relaxed_s": time.perf_counter() - began,
     }
     if improve:
         routes = improve_relaxed(
