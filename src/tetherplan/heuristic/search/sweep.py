@@ -3,8 +3,9 @@
 With a shared depot, good min-max tours are petals: each vehicle serves one angular sector
 around the depot (the classic sweep of Gillett & Miller, Operations Research 22(2), 1974).
 On pr1002 with m = 10, LKH-3's best-known tours form ten clean sectors; the search started
-from a split TSP tour ended 1.3-2.6 % above them in half of its 60 s runs, with routes that
-cross each other, and started from these sectors within 0.6 % (``results/mtsp/README.md``).
+from a split TSP tour ended 1.5-2.6 % above them in 5 of its 10 runs of 60 s, with routes that
+cross each other, and started from these sectors within 0.7 % in 6 of 6 (``results/mtsp/README.md``,
+"The sweep start").
 
 :func:`sweep_routes` orders the targets by their angle around the depot, starting after the
 widest empty angle (behind a depot on the edge of the area), and cuts that order into at most
