@@ -168,6 +168,7 @@ def main() -> None:
     )
     ap.add_argument("--kick-size", type=int, default=ImproveParams.kick_size, help="ImproveParams.kick_size")
     ap.add_argument("--kick-growth", type=int, default=ImproveParams.kick_growth, help="ImproveParams.kick_growth")
+    ap.add_argument("--kick-limit", type=int, help="ImproveParams.kick_limit (default: the search's)")
     ap.add_argument("--engine", default="local")
     ap.add_argument("--start", default="auto", choices=STARTS, help="ImproveParams.start (auto: the sweep at scale)")
     ap.add_argument("--no-ortools", action="store_true")
@@ -198,6 +199,7 @@ def main() -> None:
                     neighbours=neighbours,
                     kick_size=args.kick_size,
                     kick_growth=args.kick_growth,
+                    kick_limit=args.kick_limit,
                     start=args.start,
                 )
                 # OR-Tools does not depend on the search's knobs: run once per (instance, m)
@@ -228,6 +230,7 @@ def run(
         "neighbours": params.neighbours,
         "kick_size": params.kick_size,
         "kick_growth": params.kick_growth,
+        "kick_limit": params.largest_kick(n, m),  # the default resolved
         "start": "sweep" if use_sweep(inst, params.start) else "split",  # where the search started
         "round_trip_bound": round_trip_bound(inst),
         "split": p_split.makespan,

@@ -33,8 +33,9 @@ descends again, re-routes the longest route with a few double-bridge kicks, and 
 the result if it is better (optionally, simulated-annealing acceptance).  On long routes
 (more than 50 targets per vehicle) the pair scans keep only the candidates near a
 neighbour (:mod:`tetherplan.heuristic.search.granular`) and the acceptance anneals by
-default.  With both, the 60 s search at 317-1001 targets came within 1 % of LKH-3's values
-on 10 of 10 TSPLIB cases with seed 0 and 9 of 10 with seed 1 (``results/mtsp/README.md``).
+default, and with one depot the search starts from sweep sectors around it (:mod:`.sweep`).
+With these, the 60 s search at 199-1001 targets came within 1 % of LKH-3's values on 20 of 20
+TSPLIB runs (10 cases, seeds 0 and 1; ``results/mtsp/README.md``).
 Alternatively the ``ortools`` engine warm-starts OR-Tools routing from the routes
 (:func:`tetherplan.heuristic.ortools.solve_ortools`).  Whatever the engine, the
 result is never worse than the input: the input is returned if nothing better was found.
@@ -62,6 +63,7 @@ log = logging.getLogger(__name__)
 FloatArray = NDArray[np.float64]
 ENGINES = ("local", "ortools", "local+ortools")
 LONG_ROUTE_ACCEPT = 0.01  # chosen on rat783 and pr439 with m = 7 (0, 0.003, 0.01, 0.03 tried)
+LONG_ROUTE_KICK_LIMIT = 24  # chosen on rat783 and pr1002 with m = 10 (12, 24, 48 and none tried)
 PROGRESS_EVERY = 10.0  # seconds between the progress lines of a long search (logged at INFO)
 KICKS = ("ruin", "random")
 STARTS = ("auto", "input", "sweep")
@@ -86,6 +88,11 @@ class ImproveParams:
     kick_growth : int
         Rounds without a new best after which the kick grows by ``kick_size``; 0 keeps
         the size fixed.
+    kick_limit : int or None
+        Largest kick: when the growing kick would pass it, the search goes back to its best
+        routes and kicks at ``kick_size`` again; 0 sets no limit (the kick stops growing at a
+        quarter of the targets).  ``None`` (the default) is :data:`LONG_ROUTE_KICK_LIMIT` on long
+        routes, else 0 (``results/mtsp/README.md``, "A limit on the kicks").
     route_kicks : int
         Double-bridge kicks when a longest route above the exact limit is re-routed
         at the end of a round.
@@ -128,6 +135,7 @@ class ImproveParams:
     seed: int = 0
     kick_size: int = 3
     kick_growth: int = 25
+    kick_limit: int | None = None
     route_kicks: int = 20
     engine: str = "local"
     kick: str = "ruin"
@@ -149,6 +157,8 @@ class ImproveParams:
             raise TetherplanError(f"unknown improvement engine '{self.engine}' (known: {', '.join(ENGINES)})")
         if self.neighbours < 0:
             raise TetherplanError(f"neighbours must not be negative, got {self.neighbours}")
+        if self.kick_limit is not None and self.kick_limit != 0 and self.kick_limit < self.kick_size:
+            raise TetherplanError(f"kick_limit must be 0 or at least kick_size, got {self.kick_limit}")
         if self.kick_size < 1 or self.kick_growth < 0:
             raise TetherplanError(
                 f"kick_size must be positive and kick_growth not negative, got {self.kick_size} and {self.kick_growth}"
@@ -163,6 +173,12 @@ class ImproveParams:
         if self.accept is not None:
             return self.accept
         return LONG_ROUTE_ACCEPT if long_routes(n, m) else 0.0
+
+    def largest_kick(self, n: int, m: int) -> int:
+        """The kick limit ``kick_limit`` for ``n`` targets and ``m`` vehicles (``None`` resolved; 0: none)."""
+        if self.kick_limit is not None:
+            return self.kick_limit
+        return LONG_ROUTE_KICK_LIMIT if long_routes(n, m) else 0
 
 
 @dataclass(frozen=True)
@@ -210,6 +226,7 @@ def _check_routes(instance: Instance, routes: Sequence[Sequence[int]]) -> None:
 def _local(search: Search, params: ImproveParams, deadline: float, rounds: int) -> int:
     """The iterated local search; returns the number of rounds run."""
     rng = np.random.default_rng(params.seed)
+    limit = params.largest_kick(search.n, search.m)
     for k in range(search.m):
         search.reroute(k, exact_limit=EXACT_LIMIT)
     search.descend(deadline)
@@ -230,6 +247,11 @@ def _local(search: Search, params: ImproveParams, deadline: float, rounds: int) 
         # kicks grow while the search stalls: size * (1 + rounds without a new best // growth)
         steps = stall // params.kick_growth if params.kick_growth else 0
         size = min(max(1, search.n // 4), params.kick_size * (1 + steps))
+        if limit and size > limit:
+            # large kicks are slow and seldom find a new best: go back to the best, kick small again
+            search.restore(best)
+            current, current_key = best, best_key
+            stall, size = 0, params.kick_size
         if params.kick == "ruin":
             search.ruin_kick(rng, size)
         else:
