@@ -168,7 +168,7 @@ def main() -> None:
     )
     ap.add_argument("--kick-size", type=int, default=ImproveParams.kick_size, help="ImproveParams.kick_size")
     ap.add_argument("--kick-growth", type=int, default=ImproveParams.kick_growth, help="ImproveParams.kick_growth")
-    ap.add_argument("--kick-limit", type=int, help="ImproveParams.kick_limit (default: the search's)")
+    ap.add_argument("--kick-limit", type=int, default=ImproveParams.kick_limit, help="ImproveParams.kick_limit")
     ap.add_argument("--engine", default="local")
     ap.add_argument("--start", default="auto", choices=STARTS, help="ImproveParams.start (auto: the sweep at scale)")
     ap.add_argument("--no-ortools", action="store_true")
@@ -230,7 +230,7 @@ def run(
         "neighbours": params.neighbours,
         "kick_size": params.kick_size,
         "kick_growth": params.kick_growth,
-        "kick_limit": params.largest_kick(n, m),  # the default resolved
+        "kick_limit": params.kick_limit,
         "start": "sweep" if use_sweep(inst, params.start) else "split",  # where the search started
         "round_trip_bound": round_trip_bound(inst),
         "split": p_split.makespan,

@@ -206,12 +206,10 @@ def test_a_kick_past_the_limit_returns_to_the_best_routes_and_kicks_small(monkey
     params = ImproveParams(iterations=80, seed=3, kick_size=2, kick_growth=1, kick_limit=6, accept=0.05)
     best = improve_routes(inst, routes, params)
     assert len(sizes) == 80 and set(sizes) <= {2, 4, 6}
-    assert params.largest_kick(inst.n, inst.m) == 6
     after_limit = [i for i in range(1, len(sizes)) if sizes[i] == 2 and sizes[i - 1] == 6]
     assert after_limit  # the kick grew to the limit, then started small again ...
     assert all(keys[i] == min(keys[: i + 1]) for i in after_limit)  # ... from the best routes so far
     assert improve_routes(inst, routes, params).routes == best.routes  # fixed rounds: deterministic
-    assert ImproveParams().largest_kick(40, 3) == 0 and ImproveParams().largest_kick(1000, 10) == 24
     with pytest.raises(TetherplanError, match="kick_limit must be 0 or at least kick_size"):
         ImproveParams(kick_size=4, kick_limit=3)
 

@@ -63,7 +63,6 @@ log = logging.getLogger(__name__)
 FloatArray = NDArray[np.float64]
 ENGINES = ("local", "ortools", "local+ortools")
 LONG_ROUTE_ACCEPT = 0.01  # chosen on rat783 and pr439 with m = 7 (0, 0.003, 0.01, 0.03 tried)
-LONG_ROUTE_KICK_LIMIT = 24  # chosen on rat783 and pr1002 with m = 10 (12, 24, 48 and none tried)
 PROGRESS_EVERY = 10.0  # seconds between the progress lines of a long search (logged at INFO)
 KICKS = ("ruin", "random")
 STARTS = ("auto", "input", "sweep")
@@ -88,11 +87,12 @@ class ImproveParams:
     kick_growth : int
         Rounds without a new best after which the kick grows by ``kick_size``; 0 keeps
         the size fixed.
-    kick_limit : int or None
+    kick_limit : int
         Largest kick: when the growing kick would pass it, the search goes back to its best
-        routes and kicks at ``kick_size`` again; 0 sets no limit (the kick stops growing at a
-        quarter of the targets).  ``None`` (the default) is :data:`LONG_ROUTE_KICK_LIMIT` on long
-        routes, else 0 (``results/mtsp/README.md``, "A limit on the kicks").
+        routes and kicks at ``kick_size`` again; 0 (the default) sets no limit, and the kick
+        stops growing at a quarter of the targets.  ``results/mtsp/README.md`` ("A limit on the
+        kicks") has the runs: 24 narrowed the spread on rat783 and pr1002 with m = 10 but was
+        worse on pr1002 with m = 7, and no better on average.
     route_kicks : int
         Double-bridge kicks when a longest route above the exact limit is re-routed
         at the end of a round.
@@ -135,7 +135,7 @@ class ImproveParams:
     seed: int = 0
     kick_size: int = 3
     kick_growth: int = 25
-    kick_limit: int | None = None
+    kick_limit: int = 0
     route_kicks: int = 20
     engine: str = "local"
     kick: str = "ruin"
@@ -157,7 +157,7 @@ class ImproveParams:
             raise TetherplanError(f"unknown improvement engine '{self.engine}' (known: {', '.join(ENGINES)})")
         if self.neighbours < 0:
             raise TetherplanError(f"neighbours must not be negative, got {self.neighbours}")
-        if self.kick_limit is not None and self.kick_limit != 0 and self.kick_limit < self.kick_size:
+        if self.kick_limit != 0 and self.kick_limit < self.kick_size:
             raise TetherplanError(f"kick_limit must be 0 or at least kick_size, got {self.kick_limit}")
         if self.kick_size < 1 or self.kick_growth < 0:
             raise TetherplanError(
@@ -173,12 +173,6 @@ class ImproveParams:
         if self.accept is not None:
             return self.accept
         return LONG_ROUTE_ACCEPT if long_routes(n, m) else 0.0
-
-    def largest_kick(self, n: int, m: int) -> int:
-        """The kick limit ``kick_limit`` for ``n`` targets and ``m`` vehicles (``None`` resolved; 0: none)."""
-        if self.kick_limit is not None:
-            return self.kick_limit
-        return LONG_ROUTE_KICK_LIMIT if long_routes(n, m) else 0
 
 
 @dataclass(frozen=True)
@@ -226,7 +220,7 @@ def _check_routes(instance: Instance, routes: Sequence[Sequence[int]]) -> None:
 def _local(search: Search, params: ImproveParams, deadline: float, rounds: int) -> int:
     """The iterated local search; returns the number of rounds run."""
     rng = np.random.default_rng(params.seed)
-    limit = params.largest_kick(search.n, search.m)
+    limit = params.kick_limit
     for k in range(search.m):
         search.reroute(k, exact_limit=EXACT_LIMIT)
     search.descend(deadline)
