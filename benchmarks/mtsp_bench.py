@@ -52,7 +52,6 @@ from tetherplan.heuristic.ortools import ortools_plan
 from tetherplan.heuristic.routing import local_search, route
 from tetherplan.heuristic.search.ils import STARTS, ImproveParams, improve_routes
 from tetherplan.heuristic.search.state import NEIGHBOURS
-from tetherplan.heuristic.search.sweep import use_sweep
 from tetherplan.instance import Instance
 from tetherplan.plan import Plan
 from tetherplan.tours import nearest_neighbour, two_opt
@@ -231,7 +230,7 @@ def run(
         "kick_size": params.kick_size,
         "kick_growth": params.kick_growth,
         "kick_limit": params.kick_limit,
-        "start": "sweep" if use_sweep(inst, params.start) else "split",  # where the search started
+        "start": "split" if res.start == "input" else res.start,  # where the search started
         "round_trip_bound": round_trip_bound(inst),
         "split": p_split.makespan,
         "split_s": split_s,

@@ -75,7 +75,7 @@ def test_when_the_sweep_is_used() -> None:
 
 
 @pytest.mark.parametrize("start", ["sweep", "input"])
-def test_the_search_from_the_sweep_is_checked_and_never_worse_than_its_input(start: str) -> None:
+def test_the_search_from_the_sweep_is_checked_and_deterministic(start: str) -> None:
     inst = _one_depot(40, 3, 3)
     given = [list(range(0, 40, 3)), list(range(1, 40, 3)), list(range(2, 40, 3))]
     res = improve_routes(inst, given, ImproveParams(iterations=5, seed=0, start=start))
@@ -85,6 +85,41 @@ def test_the_search_from_the_sweep_is_checked_and_never_worse_than_its_input(sta
     assert check_plan(inst, plan, tethers=False).ok
     again = improve_routes(inst, given, ImproveParams(iterations=5, seed=0, start=start))
     assert again.routes == res.routes  # fixed rounds: deterministic
+
+
+def test_a_better_input_than_the_sweep_comes_back_unchanged() -> None:
+    inst = _one_depot(40, 3, 3)
+    given = [list(range(0, 40, 3)), list(range(1, 40, 3)), list(range(2, 40, 3))]
+    good = improve_routes(inst, given, ImproveParams(iterations=30, seed=0, start="input")).routes
+    sectors = sweep_routes(inst)
+    assert max(inst.tour_time(k, r) for k, r in enumerate(sectors)) > max(
+        inst.tour_time(k, list(r)) for k, r in enumerate(good)
+    )
+    res = improve_routes(inst, good, ImproveParams(iterations=0, time_limit=0.0, start="sweep"))
+    assert res.start == "sweep" and res.routes == good
+
+
+def test_an_explicit_sweep_wins_over_the_listing_of_a_tiny_instance() -> None:
+    inst = _one_depot(6, 2, 4)
+    routes = [[0, 1, 2], [3, 4, 5]]
+    assert improve_routes(inst, routes, ImproveParams(iterations=2)).start in ("listed", "input")
+    assert improve_routes(inst, routes, ImproveParams(iterations=2, start="sweep")).start == "sweep"
+
+
+@pytest.mark.parametrize("case", ["one vehicle", "at the depot", "one angle"])
+def test_degenerate_layouts_still_cover_every_target_once(case: str) -> None:
+    inst = _one_depot(12, 3, 5)
+    if case == "one vehicle":
+        inst = Instance(inst.depots[:1], inst.targets, service_time=inst.service_time)
+    elif case == "at the depot":
+        inst = Instance(inst.depots, np.tile(inst.depots[0], (12, 1)))
+    else:
+        along = np.column_stack([10.0 + np.arange(1.0, 13.0), np.full(12, 50.0), np.zeros(12)])
+        inst = Instance(inst.depots, along)
+    routes = sweep_routes(inst)
+    assert len(routes) == inst.m and sorted(t for r in routes for t in r) == list(range(12))
+    lo, hi = bisect_limit(inst)
+    assert lo <= hi and max(inst.tour_time(k, r) for k, r in enumerate(routes)) == pytest.approx(hi, abs=1e-9)
 
 
 def test_a_sweep_start_on_separate_depots_is_refused() -> None:

@@ -125,8 +125,8 @@ class ImproveParams:
         Where the local search starts: ``input`` (the given routes), ``sweep`` (angular sectors
         around a depot that all vehicles share, :func:`.sweep.sweep_routes`), or ``auto`` (the
         default): the sweep with one depot and long routes for the ``local`` engines, else the
-        input.  On instances whose allocations are listed (``allocations``), the best listed one
-        is the start.  Whatever the start,
+        input.  Unless the start is ``sweep``, on instances whose allocations are listed
+        (``allocations``) the best listed one is the start if it beats the input.  Whatever the start,
         the input is returned if the search found nothing better.
     """
 
@@ -303,7 +303,13 @@ def improve_routes(
     initial = search.snapshot()
     began = "input"
     sweep = use_sweep(instance, params.start) and (params.start == "sweep" or params.engine != "ortools")
-    if listable(instance, params.allocations):
+    if sweep:  # auto asks for it only on long routes, which are never listed; asked for, it wins
+        # petals around the shared depot, as LKH-3's best-known tours are (module sweep); the
+        # search from a split TSP tour kept routes crossing each other (pr1002, m = 10)
+        sectors = sweep_routes(instance)
+        search.restore((sectors, np.array([search.tour_time(k, r) for k, r in enumerate(sectors)])))
+        began = "sweep"
+    elif listable(instance, params.allocations):
         # a few thousand allocations: start from the best of them all (with optimal tours), which the
         # search can then only shorten in total; on gaps-n6-m3-s2 it had missed it by 0.09 %
         best = Search(instance, next(ranked_route_sets(instance))[1], params.neighbours)
@@ -311,12 +317,6 @@ def improve_routes(
             search.restore((best.routes, best.times))
             search.moves += 1  # as an accepted OR-Tools result counts one
             began = "listed"
-    elif sweep:
-        # petals around the shared depot, as LKH-3's best-known tours are (module sweep); the
-        # search from a split TSP tour kept routes crossing each other (pr1002, m = 10)
-        sectors = sweep_routes(instance)
-        search.restore((sectors, np.array([search.tour_time(k, r) for k, r in enumerate(sectors)])))
-        began = "sweep"
     rounds = 0
     if params.engine in ("local", "local+ortools"):
         local_deadline = deadline

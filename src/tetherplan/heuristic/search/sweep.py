@@ -93,31 +93,44 @@ def _sectors(
     return max(longest, travel / speed[k] + service)
 
 
-def _arrays(instance: Instance) -> tuple[FloatArray, FloatArray, FloatArray, IntArray]:
+Arrays = tuple[FloatArray, FloatArray, FloatArray, IntArray]  # distances, speeds, service times, order
+
+
+def _arrays(instance: Instance) -> Arrays:
     pts = np.vstack([instance.targets, instance.depots])
     dist = np.ascontiguousarray(np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2))
-    speed = np.asarray(instance.speed, dtype=np.float64)
-    serv = np.ascontiguousarray(instance.service_time, dtype=np.float64)
+    # writable copies, as the search's own: the instance's arrays are read-only, and numba would
+    # compile a second version of the kernel for them
+    speed = np.array(instance.speed, dtype=np.float64)
+    serv = np.array(instance.service_time, dtype=np.float64)
     return dist, speed, serv, angular_order(instance)
 
 
-def bisect_limit(instance: Instance) -> tuple[float, float]:
-    """The bracket ``(lo, hi)`` on the sector limit ``T``: the sectors cut at ``hi`` fit in ``m``
-    vehicles with tour times at most ``hi``, those cut at ``lo`` do not, and ``hi - lo`` is below
-    ``2 ** -BISECTIONS`` times the one-tour time.  (Fitting need not be monotone in ``T``, so a
-    lower ``T`` may fit again; the bisection keeps the invariant, not a global least.)"""
-    dist, speed, serv, order = _arrays(instance)
-    out = np.zeros((instance.m, instance.n + 1), dtype=np.int64)
+def _bisect(arrays: Arrays, m: int, out: IntArray) -> tuple[float, float]:
+    dist, speed, serv, order = arrays
     # with every target on vehicle 0 the tour fits its own time: insertions never shorten a tour
     hi = _sectors(dist, speed, serv, order, 1, np.inf, out)
     lo = 0.0
     for _ in range(BISECTIONS):
         mid = 0.5 * (lo + hi)
-        if _sectors(dist, speed, serv, order, instance.m, mid, out) <= mid:
+        if _sectors(dist, speed, serv, order, m, mid, out) <= mid:
             hi = mid
         else:
             lo = mid
     return lo, hi
+
+
+def bisect_limit(instance: Instance) -> tuple[float, float]:
+    """The bracket ``(lo, hi)`` on the sector limit ``T``.
+
+    The sectors cut at ``hi`` have tour times at most ``hi``; those cut at ``lo`` have one above
+    ``lo`` (unless every tour takes no time, when both are 0); and ``hi - lo`` is at most
+    ``2 ** -BISECTIONS`` times the time of one tour through all targets.  Fitting need not be
+    monotone in ``T``, so a lower ``T`` may fit again: the bisection keeps the bracket, it does
+    not find a global least.
+    """
+    out = np.zeros((instance.m, instance.n + 1), dtype=np.int64)
+    return _bisect(_arrays(instance), instance.m, out)
 
 
 def sweep_routes(instance: Instance) -> list[list[int]]:
@@ -128,9 +141,10 @@ def sweep_routes(instance: Instance) -> list[list[int]]:
     depot 0 does (see :func:`one_depot`); tour times use each vehicle's own depot, speed and the
     service times.
     """
-    _, hi = bisect_limit(instance)
-    dist, speed, serv, order = _arrays(instance)
+    arrays = _arrays(instance)
     out = np.zeros((instance.m, instance.n + 1), dtype=np.int64)
+    _, hi = _bisect(arrays, instance.m, out)
+    dist, speed, serv, order = arrays
     _sectors(dist, speed, serv, order, instance.m, hi, out)
     return [[int(v) for v in out[k, 1 : out[k, 0] + 1]] for k in range(instance.m)]
 
