@@ -7,7 +7,8 @@ and ``exact/`` share:
 * :func:`tour_cost`, :func:`insertion_costs`, :func:`cheapest_position`, :func:`cheapest_insertion`;
 * :func:`nearest_neighbour`, :func:`two_opt` and their composition :func:`simple_tour`;
 * Held-Karp (Held & Karp, J. SIAM 10(1):196-210, 1962): :func:`held_karp` for one optimal tour,
-  :func:`held_karp_tables` for the optimal tour of every subset (the brute-force MDTSP);
+  :func:`held_karp_tables` for the optimal tour of every subset (the brute-force MDTSP), and
+  :func:`subset_tours` for every vehicle of an instance;
 * :func:`sequential_starts`, when each vehicle leaves if the previous one flies one after another.
 
 Ties always go to the lowest index (the first position, the lowest node).  Everything is
@@ -19,11 +20,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from itertools import accumulate
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:  # for the annotation only: the core's tours import nothing of the package at run time
+    from .instance import Instance
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -247,6 +251,11 @@ def held_karp_tables(cost: FloatArray, service: FloatArray) -> SubsetTours:
     tour[0] = 0.0
     end[0] = -1
     return SubsetTours(time=tour, last=last, parent=parent, end=end)
+
+
+def subset_tours(instance: Instance) -> list[SubsetTours]:
+    """:func:`held_karp_tables` of every vehicle of ``instance`` (its travel times and service times)."""
+    return [held_karp_tables(instance.cost_matrix(k), instance.service_time) for k in range(instance.m)]
 
 
 def sequential_starts(durations: Sequence[Num], zero: Num) -> list[Num]:

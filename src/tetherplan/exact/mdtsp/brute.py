@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from ...errors import TetherplanError
 from ...instance import Instance
 from ...plan import Plan
-from ...tours import SubsetTours, held_karp_tables
+from ...tours import subset_tours
 
 logger = logging.getLogger(__name__)
 
@@ -67,11 +67,6 @@ class BruteResult:
             "runtime_s": self.runtime,
         }
         return Plan.from_routes(instance, self.routes, method="brute", stats=stats)
-
-
-def subset_tours(instance: Instance) -> list[SubsetTours]:
-    """Held-Karp tables of every vehicle of ``instance``."""
-    return [held_karp_tables(instance.cost_matrix(k), instance.service_time) for k in range(instance.m)]
 
 
 def solve_brute(instance: Instance, *, max_n: int = MAX_BRUTE_N) -> BruteResult:

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 
 from ...errors import TetherplanError
 from ...instance import Instance
-from ...tours import SubsetTours, held_karp_tables
+from ...tours import SubsetTours, subset_tours
 
 MAX_SUBSET_N = 18  # Held-Karp tables over 2^n subsets: 0.6 s per vehicle at n = 16
 IntArray = NDArray[np.int64]
@@ -121,7 +121,7 @@ class SubsetRouteSets:
                 f"subset route sets need at most {MAX_SUBSET_N} targets, the instance has {instance.n}"
             )
         self.n, self.m = instance.n, instance.m
-        self.tables = [held_karp_tables(instance.cost_matrix(k), instance.service_time) for k in range(self.m)]
+        self.tables = subset_tours(instance)
         self.full = (1 << self.n) - 1
         self.cutoff = float(cutoff)
         self.step = float(step)

@@ -22,7 +22,7 @@ from collections.abc import Iterator
 import numpy as np
 
 from ...instance import Instance
-from ...tours import held_karp_tables
+from ...tours import subset_tours
 
 LIMIT = 20_000  # allocations (m ** n) up to which they are listed: n <= 9 at m = 3, n <= 14 at m = 2
 MAX_TARGETS = 14  # and targets: the Held-Karp tables hold 2 ** n subsets per vehicle (one vehicle: any n)
@@ -46,7 +46,7 @@ def ranked_route_sets(instance: Instance) -> Iterator[tuple[float, list[list[int
     sequence is deterministic.  Meant for :func:`listable` instances: it holds every allocation.
     """
     n, m = instance.n, instance.m
-    tables = [held_karp_tables(instance.cost_matrix(k), instance.service_time) for k in range(m)]
+    tables = subset_tours(instance)
     codes = np.arange(m**n, dtype=np.int64)
     owner = (codes[:, None] // (m ** np.arange(n, dtype=np.int64))[None, :]) % m  # (allocations, n)
     bits = np.int64(1) << np.arange(n, dtype=np.int64)
