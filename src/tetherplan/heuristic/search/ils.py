@@ -306,7 +306,7 @@ def improve_routes(
     if sweep:  # auto asks for it only on long routes, which are never listed; asked for, it wins
         # petals around the shared depot, as LKH-3's best-known tours are (module sweep); the
         # search from a split TSP tour kept routes crossing each other (pr1002, m = 10)
-        sectors = sweep_routes(instance)
+        sectors = sweep_routes(instance, search.dist)
         search.restore((sectors, np.array([search.tour_time(k, r) for k, r in enumerate(sectors)])))
         began = "sweep"
     elif listable(instance, params.allocations):

@@ -43,6 +43,12 @@ _NO_NEAR = np.zeros((0, 0), dtype=np.int64)  # what the compiled pair loop gets 
 _NO_PLACE = np.zeros(0, dtype=np.int64)
 
 
+def node_distances(instance: Instance) -> FloatArray:
+    """Euclidean distances over the targets (``0 .. n-1``) then the depots (``n + k``), C-contiguous."""
+    pts = np.vstack([instance.targets, instance.depots])
+    return np.ascontiguousarray(np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2))
+
+
 def long_routes(n: int, m: int) -> bool:
     """Whether ``n`` targets on ``m`` vehicles make long routes (more than LONG_ROUTES per vehicle):
     the granular scans and, by default, annealing (:class:`.ils.ImproveParams`) apply."""
@@ -60,9 +66,8 @@ class Search:
 
     def __init__(self, instance: Instance, routes: Sequence[Sequence[int]], neighbours: int = NEIGHBOURS) -> None:
         n, m = instance.n, instance.m
-        pts = np.vstack([instance.targets, instance.depots])
         self.n, self.m = n, m
-        self.dist = np.ascontiguousarray(np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2))
+        self.dist = node_distances(instance)
         self.dist_t = np.ascontiguousarray(self.dist.T)  # for the move scans: columns read as rows
         self.speed = np.array(instance.speed, dtype=np.float64)  # a writable copy: one numba specialisation
         self.serv = np.ascontiguousarray(np.concatenate([instance.service_time, np.zeros(m)]), dtype=np.float64)

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from ...errors import TetherplanError
 from ...instance import Instance
-from .state import long_routes
+from .state import long_routes, node_distances
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -96,9 +96,8 @@ def _sectors(
 Arrays = tuple[FloatArray, FloatArray, FloatArray, IntArray]  # distances, speeds, service times, order
 
 
-def _arrays(instance: Instance) -> Arrays:
-    pts = np.vstack([instance.targets, instance.depots])
-    dist = np.ascontiguousarray(np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2))
+def _arrays(instance: Instance, dist: FloatArray | None = None) -> Arrays:
+    dist = node_distances(instance) if dist is None else dist
     # writable copies, as the search's own: the instance's arrays are read-only, and numba would
     # compile a second version of the kernel for them
     speed = np.array(instance.speed, dtype=np.float64)
@@ -133,15 +132,18 @@ def bisect_limit(instance: Instance) -> tuple[float, float]:
     return _bisect(_arrays(instance), instance.m, out)
 
 
-def sweep_routes(instance: Instance) -> list[list[int]]:
+def sweep_routes(instance: Instance, dist: FloatArray | None = None) -> list[list[int]]:
     """Sectors around the shared depot, one per vehicle (some may be empty), as target lists.
+
+    ``dist`` is :func:`.state.node_distances` of ``instance`` if the caller has it (the search
+    does); else it is computed.
 
     The sectors are those cut at the ``hi`` of :func:`bisect_limit`.  Each list is its sector's
     cheapest-insertion tour, which the search then improves.  Every depot is taken to stand where
     depot 0 does (see :func:`one_depot`); tour times use each vehicle's own depot, speed and the
     service times.
     """
-    arrays = _arrays(instance)
+    arrays = _arrays(instance, dist)
     out = np.zeros((instance.m, instance.n + 1), dtype=np.int64)
     _, hi = _bisect(arrays, instance.m, out)
     dist, speed, serv, order = arrays
@@ -157,6 +159,7 @@ def use_sweep(instance: Instance, start: str) -> bool:
     """
     if start == "input":
         return False
-    if start == "sweep" and not one_depot(instance):
+    shared = one_depot(instance)
+    if start == "sweep" and not shared:
         raise TetherplanError("the sweep start needs every vehicle at one depot; use start 'input' or 'auto'")
-    return one_depot(instance) and (start == "sweep" or long_routes(instance.n, instance.m))
+    return shared and (start == "sweep" or long_routes(instance.n, instance.m))
